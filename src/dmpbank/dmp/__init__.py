@@ -1,0 +1,40 @@
+"""Dynamic Movement Primitives: discrete, rhythmic and orientation, with exact batched rollouts.
+
+Notation (fixed across the package): ``t`` time in seconds, ``tau`` the temporal scale,
+``s = (t - t0) / tau`` normalised time, ``x = exp(-alpha_x s)`` the discrete phase, ``phi`` the
+rhythmic phase angle, ``y`` position, ``g`` goal (discrete) or anchor (rhythmic), ``y0`` start,
+``w`` weights of shape (n_basis, n_dims). Arrays are (n_steps, n_dims) for one trajectory and
+(n_goals, n_steps, n_dims) for a batch. Quaternions are (..., 4) in (w, x, y, z) order.
+
+Classes
+-------
+DiscreteDMP            point-to-point movements (paper Eq. 1-3)
+RhythmicDMP            periodic movements (paper Eq. 4-5)
+QuaternionDMP          discrete unit-quaternion orientation DMP
+RhythmicQuaternionDMP  periodic unit-quaternion orientation DMP
+
+Functions
+---------
+estimate_period        fundamental period of a demonstration
+
+Presets
+-------
+PAPER_PRESET           the paper's meta-parameters (``preset="paper"``)
+"""
+
+from dmpbank.dmp._basis import IllConditionedWarning
+from dmpbank.dmp._discrete import DegenerateDemoWarning, DiscreteDMP
+from dmpbank.dmp._params import PAPER_PRESET
+from dmpbank.dmp._quaternion import QuaternionDMP, RhythmicQuaternionDMP
+from dmpbank.dmp._rhythmic import RhythmicDMP, estimate_period
+
+__all__ = [
+    "PAPER_PRESET",
+    "DegenerateDemoWarning",
+    "DiscreteDMP",
+    "IllConditionedWarning",
+    "QuaternionDMP",
+    "RhythmicDMP",
+    "RhythmicQuaternionDMP",
+    "estimate_period",
+]

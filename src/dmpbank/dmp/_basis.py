@@ -1,0 +1,195 @@
+"""Phase variables and basis functions.
+
+Discrete movements use the exponential phase ``x(s) = exp(-alpha_x * s)`` of Ijspeert et al. (2013),
+with ``s = (t - t0) / tau`` the normalised time in ``[0, 1]``, and Gaussian kernels (paper Eq. 3).
+Rhythmic movements use the phase angle ``phi = s`` (``tau = period / 2 pi``) and von Mises kernels
+(paper Eq. 5).
+
+Where the kernels live is a choice the paper leaves open (see ``docs/method.md``):
+
+* ``centres="time"`` spaces the centres equally in normalised time ``s``; ``centres="phase"``
+  spaces them equally in ``x`` between ``x(1)`` and ``x(0) = 1`` (the paper's wording);
+* ``width_domain="time"`` reads ``sigma`` as a standard deviation in normalised time ``s``;
+  ``width_domain="phase"`` reads it as one in ``x``.
+
+Normalised activations ``psi_i / sum_j psi_j`` are computed in log space (a soft-max), so they are
+finite even where every kernel has underflowed.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = [
+    "GaussianBasis",
+    "IllConditionedWarning",
+    "VonMisesBasis",
+    "check_conditioning",
+]
+
+FloatArray = NDArray[np.float64]
+Domain = Literal["time", "phase"]
+
+#: Above this condition number of the regression matrix a fit warns.
+MAX_CONDITION = 1e10
+
+
+class IllConditionedWarning(UserWarning):
+    """Kernel settings that make the regression ill-conditioned or leave the motion uncovered."""
+
+
+def _softmax_rows(log_psi: FloatArray) -> FloatArray:
+    shifted = log_psi - log_psi.max(axis=1, keepdims=True)
+    e = np.exp(shifted)
+    out: FloatArray = e / e.sum(axis=1, keepdims=True)
+    return out
+
+
+@dataclass(frozen=True)
+class GaussianBasis:
+    """Gaussian kernels over the exponential phase of a discrete DMP.
+
+    Parameters
+    ----------
+    n_basis : int
+        Number of kernels.
+    sigma : float
+        Kernel standard deviation in ``width_domain``.
+    alpha_x : float
+        Phase decay, ``tau * dx/dt = -alpha_x * x``.
+    centres : {"time", "phase"}
+        Domain in which the centres are equally spaced.
+    width_domain : {"time", "phase"}
+        Domain in which ``sigma`` is measured.
+    """
+
+    n_basis: int
+    sigma: float
+    alpha_x: float
+    centres: Domain = "time"
+    width_domain: Domain = "time"
+
+    def phase(self, s: FloatArray) -> FloatArray:
+        """Phase ``x = exp(-alpha_x * s)``, shape (n_steps,)."""
+        out: FloatArray = np.exp(-self.alpha_x * np.asarray(s, dtype=float))
+        return out
+
+    def centres_time(self) -> FloatArray:
+        """Centres in normalised time, shape (n_basis,)."""
+        if self.centres == "time":
+            return np.linspace(0.0, 1.0, self.n_basis)
+        x_end = np.exp(-self.alpha_x)
+        cx = np.linspace(1.0, x_end, self.n_basis)
+        out: FloatArray = -np.log(cx) / self.alpha_x
+        return out
+
+    def log_activations(self, s: FloatArray) -> FloatArray:
+        """Log of the unnormalised activations ``psi_i(s)``, shape (n_steps, n_basis)."""
+        s = np.asarray(s, dtype=float)
+        c = self.centres_time()
+        if self.width_domain == "time":
+            d = s[:, None] - c[None, :]
+        else:
+            d = self.phase(s)[:, None] - self.phase(c)[None, :]
+        out: FloatArray = -0.5 * (d / self.sigma) ** 2
+        return out
+
+    def activations(self, s: FloatArray) -> FloatArray:
+        """Unnormalised activations ``psi_i(s)``, shape (n_steps, n_basis)."""
+        out: FloatArray = np.exp(self.log_activations(s))
+        return out
+
+    def features(self, s: FloatArray) -> FloatArray:
+        """Regression features ``psi_i / sum(psi) * x``, shape (n_steps, n_basis)."""
+        return _softmax_rows(self.log_activations(s)) * self.phase(s)[:, None]
+
+
+@dataclass(frozen=True)
+class VonMisesBasis:
+    """Von Mises kernels over the phase angle of a rhythmic DMP (paper Eq. 5).
+
+    ``psi_i(phi) = exp(h * (cos(phi - c_i) - 1))`` with centres ``c_i = 2 pi i / n_basis`` and
+    ``h = 1 / (2 * sigma_rad**2)``. ``width_domain="period"`` (the default) reads ``sigma`` as a
+    fraction of the period, ``sigma_rad = 2 pi sigma``; ``width_domain="radians"`` reads it in
+    radians, as Eq. 5 does literally (with sigma = 0.0128 that gives h ~ 3052 and, with 50 kernels,
+    a staircase forcing).
+    """
+
+    n_basis: int
+    sigma: float
+    width_domain: Literal["period", "radians"] = "period"
+
+    @property
+    def h(self) -> float:
+        """Concentration ``h`` of the kernels."""
+        sigma_rad = self.sigma * (2.0 * np.pi if self.width_domain == "period" else 1.0)
+        return 1.0 / (2.0 * sigma_rad**2)
+
+    def centres_rad(self) -> FloatArray:
+        """Centres in radians, shape (n_basis,)."""
+        return 2.0 * np.pi * np.arange(self.n_basis) / self.n_basis
+
+    def log_activations(self, phi: FloatArray) -> FloatArray:
+        """Log of the unnormalised activations, shape (n_steps, n_basis)."""
+        phi = np.asarray(phi, dtype=float)
+        out: FloatArray = self.h * (np.cos(phi[:, None] - self.centres_rad()[None, :]) - 1.0)
+        return out
+
+    def activations(self, phi: FloatArray) -> FloatArray:
+        """Unnormalised activations, shape (n_steps, n_basis)."""
+        out: FloatArray = np.exp(self.log_activations(phi))
+        return out
+
+    def features(self, phi: FloatArray) -> FloatArray:
+        """Regression features ``psi_i / sum(psi)``, shape (n_steps, n_basis)."""
+        return _softmax_rows(self.log_activations(phi))
+
+
+def check_conditioning(
+    features: FloatArray, activations: FloatArray, *, what: str = "DMP", warn: bool = True
+) -> float:
+    """Return the condition number of the regression and warn on bad kernel settings.
+
+    Parameters
+    ----------
+    features : ndarray, shape (n_steps, n_basis)
+        Regression matrix.
+    activations : ndarray, shape (n_steps, n_basis)
+        Unnormalised kernel activations on the same samples.
+    what : str
+        Name used in the warning.
+    warn : bool
+        Emit :class:`IllConditionedWarning` when something is wrong.
+
+    Returns
+    -------
+    cond : float
+        2-norm condition number of ``features`` (``inf`` if it is rank deficient).
+    """
+    sv = np.linalg.svd(features, compute_uv=False)
+    cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
+    problems = []
+    if not cond < MAX_CONDITION:
+        problems.append(f"condition number {cond:.2g} > {MAX_CONDITION:.0g}")
+    uncovered = activations.max(axis=1) < 1e-3
+    if uncovered.any():
+        problems.append(
+            f"{int(uncovered.sum())} of {len(uncovered)} samples lie where every kernel is "
+            "below 1e-3 (gaps between kernels)"
+        )
+    unused = activations.max(axis=0) < 1e-3
+    if unused.any():
+        problems.append(f"{int(unused.sum())} kernels have no sample near their centre")
+    if problems and warn:
+        warnings.warn(
+            f"{what}: ill-conditioned kernel settings: {'; '.join(problems)}; "
+            "adjust n_basis, sigma, centres or width_domain",
+            IllConditionedWarning,
+            stacklevel=3,
+        )
+    return cond

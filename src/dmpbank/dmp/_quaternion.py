@@ -1,0 +1,651 @@
+"""Unit-quaternion DMPs (discrete and rhythmic) for orientations.
+
+The transformation system acts on the orientation ``q`` (unit quaternion, w-x-y-z) and the scaled
+angular velocity ``eta = tau * omega`` (Ude et al. 2014, with the rotation vector as logarithm)::
+
+    tau * d(eta)/dt = alpha_z * (beta_z * log(g * conj(q)) - eta) + f
+    tau * dq/dt     = 1/2 * [0, eta] * q
+
+``log`` is the rotation vector of :func:`dmpbank.rotations.qlog`, so the error never wraps at
++-pi and there is no gimbal lock, unlike the per-axis Euler angles the paper uses (those are
+available as plain :class:`~dmpbank.dmp.DiscreteDMP` / :class:`~dmpbank.dmp.RhythmicDMP` on
+unwrapped roll-pitch-yaw). The system is not linear, so it is integrated step by step with a
+fourth-order Runge-Kutta scheme (forcing held linearly between samples, renormalised every step),
+vectorised over goals or anchors.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.interpolate import make_interp_spline
+
+from dmpbank.dmp._basis import GaussianBasis, VonMisesBasis, check_conditioning
+from dmpbank.dmp._discrete import _check_count
+from dmpbank.dmp._learn import fit_weights
+from dmpbank.dmp._params import resolve_meta
+from dmpbank.dmp._scaling import classic_factors, robust_maps
+from dmpbank.dmp._system import refine
+from dmpbank.dmp._validate import as_time, check_choice, check_fitted, check_positive
+from dmpbank.errors import InputError
+from dmpbank.rotations import continuous, qconj, qlog, qmean, qmul
+
+__all__ = ["QuaternionDMP", "RhythmicQuaternionDMP"]
+
+FloatArray = NDArray[np.float64]
+QuatDerivatives = tuple[FloatArray, FloatArray, FloatArray]
+
+
+def _as_quats(q: Any, name: str, n_steps: int | None = None) -> FloatArray:
+    """Quaternions as (n_demos, n_steps, 4) (or (n, 4) when n_steps is None), unit, finite."""
+    arr = np.asarray(q, dtype=float)
+    if arr.shape[-1:] != (4,):
+        raise InputError(f"{name} must have a last axis of 4 (w, x, y, z), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} contains NaN or infinite values")
+    norm = np.linalg.norm(arr, axis=-1, keepdims=True)
+    if np.any(norm < 1e-9):
+        raise InputError(f"{name} contains a zero quaternion")
+    arr = arr / norm
+    if n_steps is None:
+        if arr.ndim not in (1, 2):
+            raise InputError(f"{name} must have shape (4,) or (n, 4), got {arr.shape}")
+        return arr
+    if arr.ndim == 2:
+        arr = arr[None]
+    if arr.ndim != 3 or arr.shape[1] != n_steps:
+        raise InputError(
+            f"{name} must be (n_steps, 4) or (n_demos, n_steps, 4) with n_steps={n_steps}, "
+            f"got {np.shape(q)}"
+        )
+    return np.stack([continuous(d) for d in arr])
+
+
+def _angular_targets(
+    t: FloatArray, q: FloatArray, oversample: int
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Orientation, angular velocity and acceleration (world frame) on a refined grid.
+
+    ``omega = 2 vec(dq/dt * conj(q))`` and its derivative, from a quintic spline through the
+    (sign-continuous) quaternion components.
+    """
+    spline = make_interp_spline(t, q, k=min(5, len(t) - 1), axis=0)
+    fine = refine(t, oversample)
+    qf, dq, ddq = spline(fine), spline(fine, 1), spline(fine, 2)
+    norm = np.linalg.norm(qf, axis=1, keepdims=True)
+    qf = qf / norm
+    omega = 2.0 * qmul(dq, qconj(qf))[:, 1:] / norm
+    domega = 2.0 * (qmul(ddq, qconj(qf)) + qmul(dq, qconj(dq)))[:, 1:] / norm
+    return fine, qf, omega, domega
+
+
+def _integrate(
+    q0: FloatArray,
+    eta0: FloatArray,
+    goal: FloatArray,
+    forcing: FloatArray,
+    s: FloatArray,
+    alpha_z: float,
+    beta_z: float,
+) -> tuple[FloatArray, FloatArray]:
+    """RK4 integration of the quaternion transformation system in scaled time.
+
+    Parameters
+    ----------
+    q0 : ndarray, shape (n, 4)
+    eta0 : ndarray, shape (n, 3)
+    goal : ndarray, shape (n, 4)
+        Goal or anchor per trajectory.
+    forcing : ndarray, shape (n_steps, n, 3)
+        Forcing at the samples, held linearly in between.
+    s : ndarray, shape (n_steps,)
+        Scaled time.
+
+    Returns
+    -------
+    q : ndarray, shape (n_steps, n, 4)
+    eta : ndarray, shape (n_steps, n, 3)
+    """
+    n_steps = len(s)
+    q_out = np.empty((n_steps, *q0.shape))
+    eta_out = np.empty((n_steps, *eta0.shape))
+    q, eta = q0.copy(), eta0.copy()
+    q_out[0], eta_out[0] = q, eta
+    zero = np.zeros((len(q0), 1))
+
+    def rates(qq: FloatArray, ee: FloatArray, ff: FloatArray) -> tuple[FloatArray, FloatArray]:
+        dq = 0.5 * qmul(np.concatenate([zero, ee], axis=1), qq)
+        de = alpha_z * (beta_z * qlog(qmul(goal, qconj(qq))) - ee) + ff
+        return dq, de
+
+    for k in range(n_steps - 1):
+        h = s[k + 1] - s[k]
+        f0, f1 = forcing[k], forcing[k + 1]
+        fm = 0.5 * (f0 + f1)
+        k1q, k1e = rates(q, eta, f0)
+        k2q, k2e = rates(q + 0.5 * h * k1q, eta + 0.5 * h * k1e, fm)
+        k3q, k3e = rates(q + 0.5 * h * k2q, eta + 0.5 * h * k2e, fm)
+        k4q, k4e = rates(q + h * k3q, eta + h * k3e, f1)
+        q = q + h / 6.0 * (k1q + 2 * k2q + 2 * k3q + k4q)
+        q /= np.linalg.norm(q, axis=1, keepdims=True)
+        eta = eta + h / 6.0 * (k1e + 2 * k2e + 2 * k3e + k4e)
+        q_out[k + 1], eta_out[k + 1] = q, eta
+    return q_out, eta_out
+
+
+def _finish(
+    q: FloatArray,
+    eta: FloatArray,
+    goal: FloatArray,
+    forcing: FloatArray,
+    substeps: int,
+    first: int,
+    tau: float,
+    alpha_z: float,
+    beta_z: float,
+    derivatives: bool,
+    squeeze: bool,
+) -> FloatArray | QuatDerivatives:
+    """Pick the output samples, put goals first, and derive omega and its rate if asked."""
+    sl = slice(first, None, substeps)
+    q_o = np.moveaxis(q[sl], 0, 1)
+    if not derivatives:
+        return q_o[0] if squeeze else q_o
+    eta_o = eta[sl]
+    err = qlog(qmul(goal[None], qconj(q[sl])))
+    deta = alpha_z * (beta_z * err - eta_o) + forcing[sl]
+    omega = np.moveaxis(eta_o / tau, 0, 1)
+    domega = np.moveaxis(deta / tau**2, 0, 1)
+    if squeeze:
+        return q_o[0], omega[0], domega[0]
+    return q_o, omega, domega
+
+
+class QuaternionDMP:
+    """Discrete DMP of a unit-quaternion orientation (world-frame angular quantities).
+
+    Parameters are those of :class:`~dmpbank.dmp.DiscreteDMP` (without ``vertical_axis``). The
+    ``classic`` formulation scales the forcing per axis by ``log(g * conj(q0))`` (Ude et al.
+    2014); ``robust`` maps it by the similarity taking the demonstrated rotation vector
+    ``log(g * conj(q0))`` to the new one.
+
+    Attributes
+    ----------
+    weights_ : ndarray, shape (n_basis, 3)
+    start_, goal_ : ndarray, shape (4,)
+    tau_ : float
+    t_ : ndarray, shape (n_steps,)
+    fit_error_ : float
+        RMS angle (radians) between the demonstration and its reproduction.
+    end_error_ : float
+        Angle (radians) between the reproduction's last sample and the goal.
+    """
+
+    def __init__(
+        self,
+        n_basis: int = 50,
+        *,
+        formulation: Literal["robust", "classic"] | None = None,
+        learner: Literal["ridge", "lwr"] | None = None,
+        preset: Literal["paper"] | None = None,
+        alpha_z: float | None = None,
+        beta_z: float | None = None,
+        alpha_x: float | None = None,
+        sigma: float | None = None,
+        regularization: float = 1e-10,
+        oversample: int = 4,
+        substeps: int = 2,
+    ) -> None:
+        if int(n_basis) != n_basis or n_basis < 2:
+            raise InputError(f"n_basis must be an integer >= 2, got {n_basis!r}")
+        meta = resolve_meta(
+            preset,
+            {
+                "formulation": formulation,
+                "learner": learner,
+                "alpha_z": alpha_z,
+                "beta_z": beta_z,
+                "alpha_x": alpha_x,
+                "sigma": sigma,
+            },
+        )
+        self.n_basis = int(n_basis)
+        self.formulation: str = check_choice(
+            meta["formulation"], "formulation", ("robust", "classic")
+        )
+        self.learner: str = check_choice(meta["learner"], "learner", ("ridge", "lwr"))
+        self.alpha_z = check_positive(meta["alpha_z"], "alpha_z")
+        self.beta_z = check_positive(meta["beta_z"], "beta_z")
+        self.alpha_x = check_positive(meta["alpha_x"], "alpha_x")
+        sig = meta["sigma"] if meta["sigma"] is not None else 0.0128 * 49.0 / (self.n_basis - 1)
+        self.sigma = check_positive(sig, "sigma")
+        self.regularization = float(regularization)
+        self.oversample = _check_count(oversample, "oversample")
+        self.substeps = _check_count(substeps, "substeps")
+        self.weights_: FloatArray | None = None
+
+    @property
+    def basis(self) -> GaussianBasis:
+        """Kernels, centred and sized in normalised time."""
+        return GaussianBasis(self.n_basis, self.sigma, self.alpha_x)
+
+    def meta_parameters(self) -> dict[str, Any]:
+        """All meta-parameters as plain values."""
+        return {
+            "n_basis": self.n_basis,
+            "formulation": self.formulation,
+            "learner": self.learner,
+            "alpha_z": self.alpha_z,
+            "beta_z": self.beta_z,
+            "alpha_x": self.alpha_x,
+            "sigma": self.sigma,
+            "regularization": self.regularization,
+            "oversample": self.oversample,
+            "substeps": self.substeps,
+        }
+
+    def fit(self, t: Any, q: Any) -> QuaternionDMP:
+        """Learn from one or several orientation demonstrations.
+
+        Parameters
+        ----------
+        t : array_like, shape (n_steps,)
+        q : array_like, shape (n_steps, 4) or (n_demos, n_steps, 4)
+            Unit quaternions (w, x, y, z); signs are made continuous in time.
+
+        Returns
+        -------
+        self : QuaternionDMP
+        """
+        t = as_time(t)
+        demos = _as_quats(q, "q", len(t))
+        tau = float(t[-1] - t[0])
+        starts, goals = demos[:, 0], demos[:, -1]
+        d_demos = qlog(qmul(goals, qconj(starts)))  # (n_demos, 3)
+        d_ref = d_demos.mean(axis=0)
+        targets = []
+        for i in range(len(demos)):
+            t_fine, qf, omega, domega = _angular_targets(t, demos[i], self.oversample)
+            err = qlog(qmul(goals[i][None], qconj(qf)))
+            f = tau**2 * domega - self.alpha_z * (self.beta_z * err - tau * omega)
+            if self.formulation == "classic":
+                f = f / np.where(d_demos[i] == 0.0, 1.0, d_demos[i])
+            elif len(demos) > 1:
+                f = f @ robust_maps(d_demos[i], d_ref[None], vertical_axis=None)[0].T
+            targets.append(f)
+        s_fine = (t_fine - t[0]) / tau
+        basis = self.basis
+        features = basis.features(s_fine)
+        activations = basis.activations(s_fine)
+        self.weights_ = fit_weights(
+            self.learner,
+            np.tile(features, (len(demos), 1)),
+            np.tile(activations, (len(demos), 1)),
+            np.tile(basis.phase(s_fine), len(demos)),
+            np.concatenate(targets, axis=0),
+            self.regularization,
+        )
+        self.condition_number_ = check_conditioning(features, activations, what="QuaternionDMP")
+        self.start_ = qmean(starts)
+        self.goal_ = qmean(goals)
+        self.tau_ = tau
+        self.t_ = t.copy()
+        self.n_demos_ = len(demos)
+        repro = self.rollout(goals, start=starts)
+        ang = np.linalg.norm(qlog(qmul(repro, qconj(demos))), axis=-1)
+        self.fit_error_ = float(np.sqrt(np.mean(ang**2)))
+        self.end_error_ = float(ang[:, -1].max())
+        return self
+
+    def rollout(
+        self, goal: Any, start: Any = None, t: Any = None, *, derivatives: bool = False
+    ) -> FloatArray | QuatDerivatives:
+        """Integrate to one or many goal orientations.
+
+        Parameters
+        ----------
+        goal : array_like, shape (4,) or (n_goals, 4)
+        start : array_like, shape (4,) or (n_goals, 4), optional
+            The demonstrated start by default; broadcast against the goals.
+        t : array_like, shape (n_steps,), optional
+            Output grid (its span is the new tau); the demonstrated one by default.
+        derivatives : bool
+            Also return the angular velocity and acceleration (rad/s, rad/s^2, world frame).
+
+        Returns
+        -------
+        q : ndarray, shape (n_steps, 4) or (n_goals, n_steps, 4)
+        omega, domega : ndarray, shape (..., n_steps, 3) (with ``derivatives``)
+        """
+        check_fitted(self)
+        assert self.weights_ is not None
+        goals = _as_quats(goal, "goal")
+        starts = self.start_ if start is None else _as_quats(start, "start")
+        squeeze = goals.ndim == 1 and starts.ndim == 1
+        goals, starts = np.atleast_2d(goals), np.atleast_2d(starts)
+        if len(goals) != len(starts) and 1 not in (len(goals), len(starts)):
+            raise InputError(
+                f"start has {len(starts)} rows and goal has {len(goals)}; they must broadcast"
+            )
+        n = max(len(goals), len(starts))
+        goals = np.broadcast_to(goals, (n, 4)).copy()
+        starts = np.broadcast_to(starts, (n, 4)).copy()
+        grid = self.t_ if t is None else as_time(t)
+        tau = float(grid[-1] - grid[0])
+        s = refine((grid - grid[0]) / tau, self.substeps)
+        profile = self.basis.features(s) @ self.weights_  # (n_fine, 3)
+        d_ref = qlog(qmul(self.goal_, qconj(self.start_)))
+        d_new = qlog(qmul(goals, qconj(starts)))
+        if self.formulation == "classic":
+            forcing = profile[:, None, :] * classic_factors(d_ref, d_new)[None]
+        else:
+            forcing = np.einsum(
+                "jab,kb->kja", robust_maps(d_ref, d_new, vertical_axis=None), profile
+            )
+        q, eta = _integrate(starts, np.zeros((n, 3)), goals, forcing, s, self.alpha_z, self.beta_z)
+        return _finish(
+            q,
+            eta,
+            goals,
+            forcing,
+            self.substeps,
+            0,
+            tau,
+            self.alpha_z,
+            self.beta_z,
+            derivatives,
+            squeeze,
+        )
+
+    def to_arrays(self) -> dict[str, Any]:
+        """Plain arrays and scalars: meta-parameters, ``kind`` ("quaternion"), ``weights``,
+        ``start``, ``goal`` (4,), ``tau``, ``t0``, ``n_steps``, ``fit_error``, ``end_error``."""
+        check_fitted(self)
+        assert self.weights_ is not None
+        return {
+            "kind": "quaternion",
+            **self.meta_parameters(),
+            "weights": self.weights_.copy(),
+            "start": self.start_.copy(),
+            "goal": self.goal_.copy(),
+            "tau": self.tau_,
+            "t0": float(self.t_[0]),
+            "n_steps": len(self.t_),
+            "fit_error": self.fit_error_,
+            "end_error": self.end_error_,
+        }
+
+    @classmethod
+    def from_arrays(cls, arrays: dict[str, Any]) -> QuaternionDMP:
+        """Rebuild from :meth:`to_arrays` output."""
+        try:
+            dmp = cls(
+                int(arrays["n_basis"]),
+                formulation=str(arrays["formulation"]),  # type: ignore[arg-type]
+                learner=str(arrays["learner"]),  # type: ignore[arg-type]
+                alpha_z=float(arrays["alpha_z"]),
+                beta_z=float(arrays["beta_z"]),
+                alpha_x=float(arrays["alpha_x"]),
+                sigma=float(arrays["sigma"]),
+                regularization=float(arrays["regularization"]),
+                oversample=int(arrays["oversample"]),
+                substeps=int(arrays["substeps"]),
+            )
+            dmp.weights_ = np.asarray(arrays["weights"], dtype=float).reshape(dmp.n_basis, 3)
+            dmp.start_ = _as_quats(arrays["start"], "start").reshape(4)
+            dmp.goal_ = _as_quats(arrays["goal"], "goal").reshape(4)
+            t0, tau = float(arrays["t0"]), check_positive(arrays["tau"], "tau")
+            dmp.t_ = as_time(np.linspace(t0, t0 + tau, int(arrays["n_steps"])))
+        except KeyError as exc:
+            raise InputError(f"DMP record is missing the field {exc.args[0]!r}") from None
+        except ValueError as exc:
+            raise InputError(f"bad quaternion DMP record: {exc}") from None
+        dmp.tau_ = tau
+        dmp.fit_error_ = float(arrays.get("fit_error", np.nan))
+        dmp.end_error_ = float(arrays.get("end_error", np.nan))
+        return dmp
+
+
+class RhythmicQuaternionDMP:
+    """Periodic DMP of a unit-quaternion orientation (screwing, the wrist's roll in hammering).
+
+    ``tau = period / (2 pi)``, von Mises kernels as :class:`~dmpbank.dmp.RhythmicDMP`; the anchor
+    is the mean orientation of the demonstration (Markley's average) and ``amplitude`` scales the
+    forcing.
+
+    Attributes
+    ----------
+    weights_ : ndarray, shape (n_basis, 3)
+    period_s_, tau_ : float
+    anchor_ : ndarray, shape (4,)
+    start_ : ndarray, shape (4,)
+    t_ : ndarray, shape (n_steps,)
+    fit_error_ : float
+        RMS angle (radians) between the demonstration and the rollout on the limit cycle.
+    """
+
+    def __init__(
+        self,
+        n_basis: int = 50,
+        *,
+        learner: Literal["ridge", "lwr"] | None = None,
+        preset: Literal["paper"] | None = None,
+        alpha_z: float | None = None,
+        beta_z: float | None = None,
+        sigma: float | None = None,
+        width_domain: Literal["period", "radians"] = "period",
+        regularization: float = 1e-10,
+        oversample: int = 4,
+        substeps: int = 2,
+    ) -> None:
+        if int(n_basis) != n_basis or n_basis < 3:
+            raise InputError(f"n_basis must be an integer >= 3, got {n_basis!r}")
+        meta = resolve_meta(
+            preset, {"learner": learner, "alpha_z": alpha_z, "beta_z": beta_z, "sigma": sigma}
+        )
+        self.n_basis = int(n_basis)
+        self.learner: str = check_choice(meta["learner"], "learner", ("ridge", "lwr"))
+        self.alpha_z = check_positive(meta["alpha_z"], "alpha_z")
+        self.beta_z = check_positive(meta["beta_z"], "beta_z")
+        sig = meta["sigma"] if meta["sigma"] is not None else 0.0128 * 50.0 / self.n_basis
+        self.sigma = check_positive(sig, "sigma")
+        self.width_domain: str = check_choice(width_domain, "width_domain", ("period", "radians"))
+        self.regularization = float(regularization)
+        self.oversample = _check_count(oversample, "oversample")
+        self.substeps = _check_count(substeps, "substeps")
+        self.weights_: FloatArray | None = None
+
+    @property
+    def basis(self) -> VonMisesBasis:
+        """The von Mises kernels."""
+        return VonMisesBasis(self.n_basis, self.sigma, self.width_domain)  # type: ignore[arg-type]
+
+    def meta_parameters(self) -> dict[str, Any]:
+        """All meta-parameters as plain values."""
+        return {
+            "n_basis": self.n_basis,
+            "learner": self.learner,
+            "alpha_z": self.alpha_z,
+            "beta_z": self.beta_z,
+            "sigma": self.sigma,
+            "width_domain": self.width_domain,
+            "regularization": self.regularization,
+            "oversample": self.oversample,
+            "substeps": self.substeps,
+        }
+
+    def fit(self, t: Any, q: Any, period_s: float | None = None) -> RhythmicQuaternionDMP:
+        """Learn from one or several periodic orientation demonstrations.
+
+        Parameters
+        ----------
+        t : array_like, shape (n_steps,)
+        q : array_like, shape (n_steps, 4) or (n_demos, n_steps, 4)
+        period_s : float, optional
+            Estimated from the rotation vectors about the mean orientation if not given.
+
+        Returns
+        -------
+        self : RhythmicQuaternionDMP
+        """
+        from dmpbank.dmp._rhythmic import estimate_period
+
+        t = as_time(t)
+        demos = _as_quats(q, "q", len(t))
+        anchor = qmean(demos.reshape(-1, 4))
+        rotvec = qlog(qmul(demos[0], qconj(anchor)[None]))
+        period = (
+            estimate_period(t, rotvec) if period_s is None else check_positive(period_s, "period_s")
+        )
+        tau = period / (2.0 * np.pi)
+        targets = []
+        for i in range(len(demos)):
+            t_fine, qf, omega, domega = _angular_targets(t, demos[i], self.oversample)
+            err = qlog(qmul(anchor[None], qconj(qf)))
+            targets.append(tau**2 * domega - self.alpha_z * (self.beta_z * err - tau * omega))
+        phi = (t_fine - t[0]) / tau
+        basis = self.basis
+        features = basis.features(phi)
+        activations = basis.activations(phi)
+        self.weights_ = fit_weights(
+            self.learner,
+            np.tile(features, (len(demos), 1)),
+            np.tile(activations, (len(demos), 1)),
+            np.ones(len(demos) * len(phi)),
+            np.concatenate(targets, axis=0),
+            self.regularization,
+        )
+        self.condition_number_ = check_conditioning(
+            features, activations, what="RhythmicQuaternionDMP"
+        )
+        self.period_s_ = float(period)
+        self.tau_ = float(tau)
+        self.anchor_ = anchor
+        self.start_ = qmean(demos[:, 0])
+        self.t_ = t.copy()
+        self.n_demos_ = len(demos)
+        repro = self.rollout(t)
+        assert isinstance(repro, np.ndarray)
+        ang = np.linalg.norm(qlog(qmul(repro[None], qconj(demos))), axis=-1)
+        self.fit_error_ = float(np.sqrt(np.mean(ang**2)))
+        return self
+
+    def rollout(
+        self,
+        t: Any = None,
+        anchor: Any = None,
+        start: Any = None,
+        *,
+        amplitude: float = 1.0,
+        derivatives: bool = False,
+    ) -> FloatArray | QuatDerivatives:
+        """Integrate the oscillation for any number of periods.
+
+        Parameters
+        ----------
+        t : array_like, shape (n_steps,), optional
+            Output grid; phase 0 at ``t[0]``.
+        anchor : array_like, shape (4,) or (n, 4), optional
+        start : array_like, shape (4,) or (n, 4), optional
+            At rest; without it the rollout starts on the limit cycle (two periods of warm-up).
+        amplitude : float
+            Scales the forcing.
+        derivatives : bool
+            Also return the angular velocity and acceleration.
+
+        Returns
+        -------
+        q : ndarray, shape (n_steps, 4) or (n, n_steps, 4)
+        omega, domega : ndarray, shape (..., n_steps, 3) (with ``derivatives``)
+        """
+        check_fitted(self)
+        assert self.weights_ is not None
+        anchors = self.anchor_ if anchor is None else _as_quats(anchor, "anchor")
+        steady = start is None
+        starts = anchors if steady else _as_quats(start, "start")
+        squeeze = anchors.ndim == 1 and starts.ndim == 1
+        anchors, starts = np.atleast_2d(anchors), np.atleast_2d(starts)
+        if len(anchors) != len(starts) and 1 not in (len(anchors), len(starts)):
+            raise InputError(
+                f"start has {len(starts)} rows and anchor has {len(anchors)}; they must broadcast"
+            )
+        n = max(len(anchors), len(starts))
+        anchors = np.broadcast_to(anchors, (n, 4)).copy()
+        starts = np.broadcast_to(starts, (n, 4)).copy()
+        grid = self.t_ if t is None else as_time(t)
+        phi = refine((grid - grid[0]) / self.tau_, self.substeps)
+        n_warm = 0
+        if steady:
+            h = float(np.median(np.diff(phi)))
+            n_warm = int(np.ceil(4.0 * np.pi / h))
+            phi = np.concatenate([phi[0] - h * np.arange(n_warm, 0, -1), phi])
+        profile = float(amplitude) * (self.basis.features(phi) @ self.weights_)
+        forcing = np.broadcast_to(profile[:, None, :], (len(phi), n, 3))
+        q, eta = _integrate(
+            starts, np.zeros((n, 3)), anchors, forcing, phi, self.alpha_z, self.beta_z
+        )
+        return _finish(
+            q,
+            eta,
+            anchors,
+            forcing,
+            self.substeps,
+            n_warm,
+            self.tau_,
+            self.alpha_z,
+            self.beta_z,
+            derivatives,
+            squeeze,
+        )
+
+    def to_arrays(self) -> dict[str, Any]:
+        """Plain arrays and scalars: meta-parameters, ``kind`` ("rhythmic-quaternion"),
+        ``weights``, ``anchor``, ``start`` (4,), ``period_s``, ``t0``, ``tau_demo``,
+        ``n_steps``, ``fit_error``."""
+        check_fitted(self)
+        assert self.weights_ is not None
+        return {
+            "kind": "rhythmic-quaternion",
+            **self.meta_parameters(),
+            "weights": self.weights_.copy(),
+            "anchor": self.anchor_.copy(),
+            "start": self.start_.copy(),
+            "period_s": self.period_s_,
+            "t0": float(self.t_[0]),
+            "tau_demo": float(self.t_[-1] - self.t_[0]),
+            "n_steps": len(self.t_),
+            "fit_error": self.fit_error_,
+        }
+
+    @classmethod
+    def from_arrays(cls, arrays: dict[str, Any]) -> RhythmicQuaternionDMP:
+        """Rebuild from :meth:`to_arrays` output."""
+        try:
+            dmp = cls(
+                int(arrays["n_basis"]),
+                learner=str(arrays["learner"]),  # type: ignore[arg-type]
+                alpha_z=float(arrays["alpha_z"]),
+                beta_z=float(arrays["beta_z"]),
+                sigma=float(arrays["sigma"]),
+                width_domain=str(arrays["width_domain"]),  # type: ignore[arg-type]
+                regularization=float(arrays["regularization"]),
+                oversample=int(arrays["oversample"]),
+                substeps=int(arrays["substeps"]),
+            )
+            dmp.weights_ = np.asarray(arrays["weights"], dtype=float).reshape(dmp.n_basis, 3)
+            dmp.anchor_ = _as_quats(arrays["anchor"], "anchor").reshape(4)
+            dmp.start_ = _as_quats(arrays["start"], "start").reshape(4)
+            dmp.period_s_ = check_positive(arrays["period_s"], "period_s")
+            t0 = float(arrays["t0"])
+            dmp.t_ = as_time(
+                np.linspace(t0, t0 + float(arrays["tau_demo"]), int(arrays["n_steps"]))
+            )
+        except KeyError as exc:
+            raise InputError(f"DMP record is missing the field {exc.args[0]!r}") from None
+        except ValueError as exc:
+            raise InputError(f"bad quaternion DMP record: {exc}") from None
+        dmp.tau_ = dmp.period_s_ / (2.0 * np.pi)
+        dmp.fit_error_ = float(arrays.get("fit_error", np.nan))
+        return dmp

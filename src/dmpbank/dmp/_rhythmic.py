@@ -1,0 +1,445 @@
+"""Rhythmic DMP (paper Eq. 1, 4-5): a periodic forcing on the same transformation system."""
+
+from __future__ import annotations
+
+from typing import Any, Literal, overload
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import minimize_scalar
+
+from dmpbank.dmp._basis import VonMisesBasis, check_conditioning
+from dmpbank.dmp._discrete import _check_count
+from dmpbank.dmp._learn import fit_weights
+from dmpbank.dmp._params import resolve_meta
+from dmpbank.dmp._system import GridResponse, assemble, demo_derivatives, grid_response
+from dmpbank.dmp._validate import (
+    as_demos,
+    as_points,
+    as_time,
+    check_choice,
+    check_fitted,
+    check_positive,
+)
+from dmpbank.errors import InputError
+
+__all__ = ["RhythmicDMP", "estimate_period"]
+
+FloatArray = NDArray[np.float64]
+Derivatives = tuple[FloatArray, FloatArray, FloatArray]
+
+
+def estimate_period(t: Any, y: Any, *, min_periods: float = 1.5, n_harmonics: int = 8) -> float:
+    """Fundamental period of a (multi-dimensional) oscillation, in seconds.
+
+    The linear trend of each dimension is removed, the autocorrelations are summed over the
+    dimensions (so a dimension that barely moves does not dominate), and the period is the lag
+    of the first autocorrelation peak after its first zero crossing that is nearly as high as
+    the highest one. That coarse estimate is then refined by fitting a harmonic series
+    (``n_harmonics`` harmonics plus a linear trend) by least squares and minimising its residual
+    over the fundamental frequency, which uses every period of the signal.
+
+    Parameters
+    ----------
+    t : array_like, shape (n_steps,)
+        Uniformly spaced times in seconds.
+    y : array_like, shape (n_steps, n_dims) or (n_steps,)
+    min_periods : float
+        The signal must hold at least this many periods.
+    n_harmonics : int
+        Harmonics of the refining fit (capped below the Nyquist frequency).
+
+    Returns
+    -------
+    period_s : float
+
+    Raises
+    ------
+    InputError
+        If the grid is not uniform or no periodicity is found.
+    """
+    t = as_time(t)
+    y = as_demos(y, len(t))[0]
+    dt = np.diff(t)
+    if not np.allclose(dt, dt[0], rtol=1e-6):
+        raise InputError("period estimation needs uniformly spaced samples")
+    n = len(t)
+    basis = np.stack([np.ones(n), t - t.mean()], axis=1)
+    resid = y - basis @ np.linalg.lstsq(basis, y, rcond=None)[0]
+    resid = resid / np.maximum(resid.std(axis=0), 1e-300)
+    size = int(2 ** np.ceil(np.log2(2 * n)))
+    spec = np.fft.rfft(resid, size, axis=0)
+    ac = np.fft.irfft(np.abs(spec) ** 2, size, axis=0)[:n].sum(axis=1)
+    ac = ac / (ac[0] * (n - np.arange(n)) / n)  # unbiased, normalised
+    max_lag = int(n / min_periods)
+    crossing = np.flatnonzero(ac[:max_lag] < 0)
+    if crossing.size == 0:
+        raise InputError(
+            f"no periodicity found in {n} samples (needs >= {min_periods} periods); "
+            "give period_s explicitly"
+        )
+    first = int(crossing[0])
+    seg = ac[first:max_lag]
+    peaks = np.flatnonzero((seg[1:-1] > seg[:-2]) & (seg[1:-1] >= seg[2:])) + 1
+    if peaks.size == 0:
+        raise InputError("no autocorrelation peak found; give period_s explicitly")
+    best = seg[peaks].max()
+    # The first peak that is nearly as high as the best one is the fundamental (not a multiple).
+    k = first + int(peaks[np.flatnonzero(seg[peaks] >= 0.8 * best)[0]])
+    coarse = k * float(dt[0])
+    tc = t - t.mean()
+
+    def residual(period: float) -> float:
+        n_h = max(1, min(n_harmonics, int(period / (2.5 * dt[0]))))
+        w = 2.0 * np.pi * np.arange(1, n_h + 1) / period
+        cols = [np.ones(n), tc, *np.cos(np.outer(tc, w)).T, *np.sin(np.outer(tc, w)).T]
+        a = np.stack(cols, axis=1)
+        coef = np.linalg.lstsq(a, y, rcond=None)[0]
+        return float(np.sum((y - a @ coef) ** 2))
+
+    res = minimize_scalar(
+        residual,
+        bounds=(coarse - dt[0], coarse + dt[0]),
+        method="bounded",
+        options={"xatol": 1e-7 * coarse},
+    )
+    return float(res.x)
+
+
+class RhythmicDMP:
+    """A periodic movement primitive (paper Eq. 1, 4, 5).
+
+    ``tau * dz/dt = alpha_z * (beta_z * (g - y) - z) + f(phi)``, ``tau * dy/dt = z``,
+    ``phi = (t - t0) / tau`` with ``tau = period / (2 pi)``, and
+    ``f(phi) = r * sum_i psi_i(phi) w_i / sum_i psi_i(phi)`` with von Mises kernels (Eq. 5).
+    ``g`` is the anchor, the centre of the oscillation; ``r`` the amplitude (1 when learning, so a
+    rollout with ``amplitude=r`` scales the oscillation about the anchor by ``r``).
+
+    Parameters
+    ----------
+    n_basis : int
+        Number of von Mises kernels.
+    learner : {"ridge", "lwr"}, optional
+        ``"ridge"`` by default, ``"lwr"`` with ``preset="paper"``.
+    preset : {None, "paper"}
+        alpha_z = 20, beta_z = 5, sigma = 0.0128 (as a fraction of the period), LWR.
+    alpha_z, beta_z : float, optional
+        Gains.
+    sigma : float, optional
+        Kernel width in ``width_domain``; default 0.0128 * 50 / n_basis of the period (the same
+        kernel overlap as the paper's 0.0128 with 50 kernels).
+    width_domain : {"period", "radians"}
+        How ``sigma`` is read (see :class:`~dmpbank.dmp._basis.VonMisesBasis`).
+    regularization : float
+        Relative Tikhonov factor of the ridge learner.
+    oversample, substeps : int
+        As for :class:`~dmpbank.dmp.DiscreteDMP` (8 substeps by default: a rhythm carries more
+        of its energy in fast harmonics than a reach).
+
+    Attributes
+    ----------
+    weights_ : ndarray, shape (n_basis, n_dims)
+    period_s_ : float
+        Period, estimated from the demonstration or given.
+    tau_ : float
+        ``period_s_ / (2 pi)``.
+    anchor_ : ndarray, shape (n_dims,)
+        Mean of the demonstration over its whole periods.
+    start_ : ndarray, shape (n_dims,)
+        First demonstrated sample.
+    t_ : ndarray, shape (n_steps,)
+        Demonstrated grid.
+    fit_error_ : float
+        RMS distance between the demonstration and the rollout on the limit cycle (same phase).
+    """
+
+    def __init__(
+        self,
+        n_basis: int = 50,
+        *,
+        learner: Literal["ridge", "lwr"] | None = None,
+        preset: Literal["paper"] | None = None,
+        alpha_z: float | None = None,
+        beta_z: float | None = None,
+        sigma: float | None = None,
+        width_domain: Literal["period", "radians"] = "period",
+        regularization: float = 1e-10,
+        oversample: int = 4,
+        substeps: int = 8,
+    ) -> None:
+        if int(n_basis) != n_basis or n_basis < 3:
+            raise InputError(f"n_basis must be an integer >= 3, got {n_basis!r}")
+        meta = resolve_meta(
+            preset, {"learner": learner, "alpha_z": alpha_z, "beta_z": beta_z, "sigma": sigma}
+        )
+        self.n_basis = int(n_basis)
+        self.preset = preset
+        self.learner: str = check_choice(meta["learner"], "learner", ("ridge", "lwr"))
+        self.alpha_z = check_positive(meta["alpha_z"], "alpha_z")
+        self.beta_z = check_positive(meta["beta_z"], "beta_z")
+        default_sigma = 0.0128 * 50.0 / self.n_basis
+        self.sigma = check_positive(
+            meta["sigma"] if meta["sigma"] is not None else default_sigma, "sigma"
+        )
+        self.width_domain: str = check_choice(width_domain, "width_domain", ("period", "radians"))
+        self.regularization = float(regularization)
+        self.oversample = _check_count(oversample, "oversample")
+        self.substeps = _check_count(substeps, "substeps")
+        self.weights_: FloatArray | None = None
+        self._cache: dict[tuple[bytes, bool], GridResponse] = {}
+
+    @property
+    def basis(self) -> VonMisesBasis:
+        """The kernel set these meta-parameters define."""
+        return VonMisesBasis(self.n_basis, self.sigma, self.width_domain)  # type: ignore[arg-type]
+
+    @property
+    def n_dims(self) -> int:
+        """Number of dimensions of the fitted data."""
+        check_fitted(self)
+        assert self.weights_ is not None
+        return int(self.weights_.shape[1])
+
+    def meta_parameters(self) -> dict[str, Any]:
+        """All meta-parameters as plain values."""
+        return {
+            "n_basis": self.n_basis,
+            "learner": self.learner,
+            "alpha_z": self.alpha_z,
+            "beta_z": self.beta_z,
+            "sigma": self.sigma,
+            "width_domain": self.width_domain,
+            "regularization": self.regularization,
+            "oversample": self.oversample,
+            "substeps": self.substeps,
+        }
+
+    def fit(self, t: Any, y: Any, period_s: float | None = None) -> RhythmicDMP:
+        """Learn the weights from one or several periodic demonstrations.
+
+        Parameters
+        ----------
+        t : array_like, shape (n_steps,)
+            Sample times in seconds (uniform when the period is estimated).
+        y : array_like, shape (n_steps, n_dims) or (n_demos, n_steps, n_dims)
+        period_s : float, optional
+            The period; estimated with :func:`estimate_period` (on the first demonstration) if
+            not given.
+
+        Returns
+        -------
+        self : RhythmicDMP
+        """
+        t = as_time(t)
+        demos = as_demos(y, len(t))
+        n_demos = demos.shape[0]
+        period = (
+            estimate_period(t, demos[0])
+            if period_s is None
+            else check_positive(period_s, "period_s")
+        )
+        tau = period / (2.0 * np.pi)
+        whole = np.searchsorted(t - t[0], period * np.floor((t[-1] - t[0]) / period))
+        whole = max(int(whole), 2)
+        anchor = demos[:, :whole, :].mean(axis=(0, 1))
+        basis = self.basis
+        targets = []
+        for i in range(n_demos):
+            t_fine, y, dy, ddy = demo_derivatives(t, demos[i], self.oversample)
+            targets.append(tau**2 * ddy - self.alpha_z * (self.beta_z * (anchor - y) - tau * dy))
+        phi_fine = (t_fine - t[0]) / tau
+        features = basis.features(phi_fine)
+        activations = basis.activations(phi_fine)
+        self.weights_ = fit_weights(
+            self.learner,
+            np.tile(features, (n_demos, 1)),
+            np.tile(activations, (n_demos, 1)),
+            np.ones(n_demos * len(t_fine)),
+            np.concatenate(targets, axis=0),
+            self.regularization,
+        )
+        self.condition_number_ = check_conditioning(features, activations, what=type(self).__name__)
+        self.period_s_ = float(period)
+        self.tau_ = float(tau)
+        self.anchor_ = anchor
+        self.start_ = demos[:, 0, :].mean(axis=0)
+        self.t_ = t.copy()
+        self.n_demos_ = n_demos
+        self._cache = {}
+        repro = self.rollout(t)
+        self.fit_error_ = float(np.sqrt(np.mean(np.sum((repro[None] - demos) ** 2, axis=2))))
+        return self
+
+    def _response(self, t: FloatArray, steady: bool) -> GridResponse:
+        key = (t.tobytes(), steady)
+        resp = self._cache.get(key)
+        if resp is None:
+            assert self.weights_ is not None
+            weights = self.weights_
+            basis = self.basis
+            # Two periods of warm-up from rest put the state at t[0] on the limit cycle: the
+            # transient decays as exp(-sqrt(alpha_z beta_z) phi), ~1e-50 after 4 pi.
+            resp = grid_response(
+                self.alpha_z,
+                self.beta_z,
+                (t - t[0]) / self.tau_,
+                lambda phi: basis.features(phi) @ weights,
+                substeps=self.substeps,
+                warmup=4.0 * np.pi if steady else 0.0,
+            )
+            if len(self._cache) > 8:
+                self._cache.clear()
+            self._cache[key] = resp
+        return resp
+
+    @overload
+    def rollout(
+        self,
+        t: Any = ...,
+        anchor: Any = ...,
+        start: Any = ...,
+        *,
+        amplitude: float = ...,
+        derivatives: Literal[False] = ...,
+    ) -> FloatArray: ...
+
+    @overload
+    def rollout(
+        self,
+        t: Any = ...,
+        anchor: Any = ...,
+        start: Any = ...,
+        *,
+        amplitude: float = ...,
+        derivatives: Literal[True],
+    ) -> Derivatives: ...
+
+    def rollout(
+        self,
+        t: Any = None,
+        anchor: Any = None,
+        start: Any = None,
+        *,
+        amplitude: float = 1.0,
+        derivatives: bool = False,
+    ) -> FloatArray | Derivatives:
+        """Integrate the oscillation for any number of periods.
+
+        Parameters
+        ----------
+        t : array_like, shape (n_steps,), optional
+            Output grid in seconds; the phase is 0 at ``t[0]`` (as at the demonstration's first
+            sample). The demonstrated grid by default.
+        anchor : array_like, shape (n_dims,) or (n_anchors, n_dims), optional
+            Centre(s) of the oscillation; the demonstrated anchor by default.
+        start : array_like, shape (n_dims,) or (n_anchors, n_dims), optional
+            Initial position(s), at rest; broadcast against the anchors. Without it the rollout
+            starts on the limit cycle (no transient).
+        amplitude : float
+            The amplitude ``r`` of Eq. 4 (1 reproduces the demonstration).
+        derivatives : bool
+            Also return velocity and acceleration.
+
+        Returns
+        -------
+        position : ndarray, shape (n_steps, n_dims) or (n_anchors, n_steps, n_dims)
+        velocity, acceleration : ndarray, same shape (with ``derivatives=True``)
+        """
+        check_fitted(self)
+        n_dims = self.n_dims
+        grid = self.t_ if t is None else as_time(t)
+        anchors, single_a = (
+            (self.anchor_[None], True) if anchor is None else as_points(anchor, n_dims, "anchor")
+        )
+        steady = start is None
+        if steady:
+            starts, single_s = anchors, True
+        else:
+            starts, single_s = as_points(start, n_dims, "start")
+        if len(starts) != len(anchors) and 1 not in (len(starts), len(anchors)):
+            raise InputError(
+                f"start has {len(starts)} rows and anchor has {len(anchors)}; they must broadcast"
+            )
+        r = float(amplitude)
+        if not np.isfinite(r):
+            raise InputError(f"amplitude must be finite, got {amplitude!r}")
+        n = max(len(starts), len(anchors))
+        anchors = np.broadcast_to(anchors, (n, n_dims))
+        e0 = np.zeros((n, n_dims)) if steady else np.broadcast_to(starts, (n, n_dims)) - anchors
+        resp = self._response(grid, steady)
+        coef = np.concatenate(
+            [
+                anchors[:, None, :],
+                e0[:, None, :],
+                np.broadcast_to(r * np.eye(n_dims), (n, n_dims, n_dims)),
+            ],
+            axis=1,
+        )
+        out = assemble(resp, coef, self.alpha_z, self.beta_z, self.tau_, derivatives)
+        if not (single_a and single_s):
+            return out
+        if isinstance(out, tuple):
+            return out[0][0], out[1][0], out[2][0]
+        return out[0]
+
+    def to_arrays(self) -> dict[str, Any]:
+        """The fitted DMP as plain arrays and scalars.
+
+        Keys: the :meth:`meta_parameters`, ``kind`` (``"rhythmic"``), ``weights``
+        (n_basis, n_dims), ``anchor``, ``start`` (n_dims,), ``period_s``, ``t0``, ``dt``,
+        ``n_steps``, ``fit_error``, ``condition_number``.
+        """
+        check_fitted(self)
+        assert self.weights_ is not None
+        return {
+            "kind": "rhythmic",
+            **self.meta_parameters(),
+            "weights": self.weights_.copy(),
+            "anchor": self.anchor_.copy(),
+            "start": self.start_.copy(),
+            "period_s": self.period_s_,
+            "t0": float(self.t_[0]),
+            "tau_demo": float(self.t_[-1] - self.t_[0]),
+            "n_steps": len(self.t_),
+            "fit_error": self.fit_error_,
+            "condition_number": self.condition_number_,
+        }
+
+    @classmethod
+    def from_arrays(cls, arrays: dict[str, Any]) -> RhythmicDMP:
+        """Rebuild a fitted DMP from :meth:`to_arrays` output."""
+        try:
+            if str(arrays.get("kind", "rhythmic")) != "rhythmic":
+                raise InputError(f"not a rhythmic DMP record (kind={arrays['kind']!r})")
+            dmp = cls(
+                int(arrays["n_basis"]),
+                learner=str(arrays["learner"]),  # type: ignore[arg-type]
+                alpha_z=float(arrays["alpha_z"]),
+                beta_z=float(arrays["beta_z"]),
+                sigma=float(arrays["sigma"]),
+                width_domain=str(arrays["width_domain"]),  # type: ignore[arg-type]
+                regularization=float(arrays["regularization"]),
+                oversample=int(arrays.get("oversample", 4)),
+                substeps=int(arrays.get("substeps", 8)),
+            )
+            weights = np.asarray(arrays["weights"], dtype=float)
+            if weights.ndim != 2 or weights.shape[0] != dmp.n_basis:
+                raise InputError(f"weights have shape {weights.shape}, expected ({dmp.n_basis}, n)")
+            n_dims = weights.shape[1]
+            anchor, _ = as_points(arrays["anchor"], n_dims, "anchor")
+            start, _ = as_points(arrays["start"], n_dims, "start")
+            period = check_positive(arrays["period_s"], "period_s")
+            t0 = float(arrays["t0"])
+            t = as_time(np.linspace(t0, t0 + float(arrays["tau_demo"]), int(arrays["n_steps"])))
+        except KeyError as exc:
+            raise InputError(f"DMP record is missing the field {exc.args[0]!r}") from None
+        dmp.weights_ = weights
+        dmp.anchor_ = anchor[0]
+        dmp.start_ = start[0]
+        dmp.period_s_ = period
+        dmp.tau_ = period / (2.0 * np.pi)
+        dmp.t_ = t
+        dmp.fit_error_ = float(arrays.get("fit_error", np.nan))
+        dmp.condition_number_ = float(arrays.get("condition_number", np.nan))
+        dmp.n_demos_ = int(arrays.get("n_demos", 1))
+        return dmp

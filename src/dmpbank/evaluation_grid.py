@@ -1,0 +1,44 @@
+"""The paper's evaluation workspace, its 990-target grid and the start p0 (INTERFACES)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["P0", "WORKSPACE_MAX", "WORKSPACE_MIN", "grid_targets", "inside_workspace"]
+
+#: Lower and upper corners of the workspace box, metres, robot base frame.
+WORKSPACE_MIN = np.array([-0.7, -0.35, 0.0])
+WORKSPACE_MAX = np.array([-0.45, 0.35, 0.5])
+#: The paper's initial position p0, metres.
+P0 = np.array([-0.5, 0.2, 0.15])
+#: Tolerance of the inside test, metres.
+TOLERANCE_M = 1e-9
+
+
+def grid_targets(spacing_m: float = 0.05) -> NDArray[np.float64]:
+    """The workspace lattice (6 x 15 x 11 = 990 points at 0.05 m), shape (n_targets, 3).
+
+    Ordered with x slowest and z fastest.
+    """
+    axes = [
+        np.linspace(lo, hi, round((hi - lo) / spacing_m) + 1)
+        for lo, hi in zip(WORKSPACE_MIN, WORKSPACE_MAX, strict=True)
+    ]
+    mesh = np.meshgrid(*axes, indexing="ij")
+    return np.stack(mesh, axis=-1).reshape(-1, 3)
+
+
+def inside_workspace(position: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Whether every sample of each trajectory lies in the closed box (1e-9 m tolerance).
+
+    Parameters
+    ----------
+    position : ndarray, shape (..., n_steps, 3)
+
+    Returns
+    -------
+    inside : ndarray of bool, shape (...)
+    """
+    ok = (position >= WORKSPACE_MIN - TOLERANCE_M) & (position <= WORKSPACE_MAX + TOLERANCE_M)
+    return np.asarray(ok.all(axis=(-1, -2)), dtype=bool)
