@@ -89,9 +89,11 @@ def _figure(
     ax3.set_title("robust DMP: 25 of the 990 grid goals from p0")
     ax3.legend(loc="upper left", fontsize=8)
     ax = fig.add_subplot(1, 2, 2)
-    for name, tr in rollouts.items():
-        end = np.linalg.norm(tr[:, -1] - targets, axis=1) * 1e3
-        ax.hist(end, bins=40, alpha=0.6, label=name)
+    ends = {n: np.linalg.norm(tr[:, -1] - targets, axis=1) * 1e3 for n, tr in rollouts.items()}
+    positive = np.concatenate([e[e > 0] for e in ends.values()])
+    bins = np.geomspace(positive.min(), positive.max(), 50)
+    for name, end in ends.items():
+        ax.hist(np.maximum(end, bins[0]), bins=bins, alpha=0.6, label=name)
     ax.set_xscale("log")
     ax.set_xlabel("end error |y(T) - g| at the last sample [mm]")
     ax.set_ylabel("goals")
