@@ -93,7 +93,7 @@ def _figure(
     positive = np.concatenate([e[e > 0] for e in ends.values()])
     bins = np.geomspace(positive.min(), positive.max(), 50)
     for name, end in ends.items():
-        ax.hist(np.maximum(end, bins[0]), bins=bins, alpha=0.6, label=name)
+        ax.hist(np.maximum(end, bins[0]), bins=bins.tolist(), alpha=0.6, label=name)
     ax.set_xscale("log")
     ax.set_xlabel("end error |y(T) - g| at the last sample [mm]")
     ax.set_ylabel("goals")
