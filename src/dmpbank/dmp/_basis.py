@@ -35,8 +35,9 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 Domain = Literal["time", "phase"]
 
-#: Above this condition number of the regression matrix a fit warns.
-MAX_CONDITION = 1e10
+#: Above this condition number of the regression matrix a fit warns (computed from the
+#: eigenvalues of its Gram matrix, which resolve condition numbers up to ~1e7 in double precision).
+MAX_CONDITION = 1e7
 
 
 class IllConditionedWarning(UserWarning):
@@ -169,10 +170,11 @@ def check_conditioning(
     Returns
     -------
     cond : float
-        2-norm condition number of ``features`` (``inf`` if it is rank deficient).
+        2-norm condition number of ``features``, ``sqrt(max / min)`` eigenvalue of its Gram
+        matrix (``inf`` once the smallest is below 1e-14 of the largest).
     """
-    sv = np.linalg.svd(features, compute_uv=False)
-    cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
+    eig = np.linalg.eigvalsh(features.T @ features)
+    cond = float(np.sqrt(eig[-1] / eig[0])) if eig[0] > 1e-14 * eig[-1] else float("inf")
     problems = []
     if not cond < MAX_CONDITION:
         problems.append(f"condition number {cond:.2g} > {MAX_CONDITION:.0g}")

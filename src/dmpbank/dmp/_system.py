@@ -26,7 +26,6 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 from scipy.interpolate import make_interp_spline
-from scipy.linalg import expm
 from scipy.signal import lfilter
 
 __all__ = [
@@ -46,6 +45,12 @@ FloatArray = NDArray[np.float64]
 def foh_step(alpha_z: float, beta_z: float, h: float) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Exact first-order-hold step of the transformation system.
 
+    With ``A`` the system matrix, ``b = (0, 1)`` and ``Phi = expm(A h)`` (closed form, see
+    :func:`free_response`), the forcing ``f(sigma) = f_k + (f_{k+1} - f_k) sigma / h`` gives
+    ``J0 = int_0^h e^{A(h - sigma)} b dsigma = A^-1 (Phi - I) b`` and
+    ``J1 = int_0^h e^{A(h - sigma)} b sigma dsigma = h J0 - A^-1 (h Phi - A^-1 (Phi - I)) b``,
+    so ``g1 = J1 / h`` and ``g0 = J0 - g1``.
+
     Parameters
     ----------
     alpha_z, beta_z : float
@@ -60,18 +65,15 @@ def foh_step(alpha_z: float, beta_z: float, h: float) -> tuple[FloatArray, Float
     g0, g1 : ndarray, shape (2,)
         Input gains of the forcing at the start and at the end of the step.
     """
-    m = np.zeros((4, 4))
-    m[0, 1] = 1.0
-    m[1, 0] = -alpha_z * beta_z
-    m[1, 1] = -alpha_z
-    m[1, 2] = 1.0
-    m[2, 3] = 1.0
-    big = expm(m * h)
-    phi = big[:2, :2]
-    ramp = big[:2, 3] / h
-    g0 = big[:2, 2] - ramp
-    g1 = ramp
-    return phi, g0, g1
+    a = _system_matrix(alpha_z, beta_z)
+    phi = free_response(alpha_z, beta_z, np.array([0.0, h]))[1]
+    b = np.array([0.0, 1.0])
+    eye = np.eye(2)
+    j0 = np.linalg.solve(a, (phi - eye) @ b)
+    inner = np.linalg.solve(a, h * phi - np.linalg.solve(a, phi - eye))
+    j1 = h * j0 - inner @ b
+    g1 = j1 / h
+    return phi, j0 - g1, g1
 
 
 def _system_matrix(alpha_z: float, beta_z: float) -> FloatArray:
