@@ -526,7 +526,9 @@ class RhythmicQuaternionDMP:
         self.start_ = qmean(demos[:, 0])
         self.t_ = t.copy()
         self.n_demos_ = len(demos)
-        repro = self.rollout(t)
+        # For the error report one period of warm-up suffices (the transient decays by
+        # exp(-2 pi sqrt(az bz)) per period) and one RK4 step per sample is accurate to ~1e-5 rad.
+        repro = self.rollout(t, warmup_periods=1.0, substeps=1)
         assert isinstance(repro, np.ndarray)
         ang = np.linalg.norm(qlog(qmul(repro[None], qconj(demos))), axis=-1)
         self.fit_error_ = float(np.sqrt(np.mean(ang**2)))
@@ -540,6 +542,8 @@ class RhythmicQuaternionDMP:
         *,
         amplitude: float = 1.0,
         derivatives: bool = False,
+        warmup_periods: float = 2.0,
+        substeps: int | None = None,
     ) -> FloatArray | QuatDerivatives:
         """Integrate the oscillation for any number of periods.
 
@@ -554,6 +558,11 @@ class RhythmicQuaternionDMP:
             Scales the forcing.
         derivatives : bool
             Also return the angular velocity and acceleration.
+        warmup_periods : float
+            Periods integrated from rest at the anchor before ``t[0]`` when ``start`` is not
+            given (the state is then on the limit cycle).
+        substeps : int, optional
+            RK4 steps per output sample; the instance's ``substeps`` by default.
 
         Returns
         -------
@@ -574,12 +583,13 @@ class RhythmicQuaternionDMP:
         n = max(len(anchors), len(starts))
         anchors = np.broadcast_to(anchors, (n, 4)).copy()
         starts = np.broadcast_to(starts, (n, 4)).copy()
+        steps = self.substeps if substeps is None else _check_count(substeps, "substeps")
         grid = self.t_ if t is None else as_time(t)
-        phi = refine((grid - grid[0]) / self.tau_, self.substeps)
+        phi = refine((grid - grid[0]) / self.tau_, steps)
         n_warm = 0
         if steady:
             h = float(np.median(np.diff(phi)))
-            n_warm = int(np.ceil(4.0 * np.pi / h))
+            n_warm = int(np.ceil(2.0 * np.pi * warmup_periods / h))
             phi = np.concatenate([phi[0] - h * np.arange(n_warm, 0, -1), phi])
         profile = float(amplitude) * (self.basis.features(phi) @ self.weights_)
         forcing = np.broadcast_to(profile[:, None, :], (len(phi), n, 3))
@@ -591,7 +601,7 @@ class RhythmicQuaternionDMP:
             eta,
             anchors,
             forcing,
-            self.substeps,
+            steps,
             n_warm,
             self.tau_,
             self.alpha_z,
