@@ -1,4 +1,4 @@
-"""The pipeline on the synthetic recorder's files (skipped until the recorder is exported)."""
+"""The pipeline on the synthetic recorder's files: recorder -> C3D -> reader -> pose round trip."""
 
 from __future__ import annotations
 
@@ -11,16 +11,12 @@ from dmpbank.markers import DEFAULT_MARKER_MAP
 from dmpbank.mocap import TrialRejected, load_trial, read_c3d, read_manifest
 from dmpbank.mocap._c3dformat import parse_c3d
 
-protocol = pytest.importorskip("dmpbank.protocol")
-synthesize = getattr(protocol, "synthesize", None)
-if synthesize is None:  # pragma: no cover - until dmpbank.protocol exports it
-    pytest.skip("dmpbank.protocol.synthesize is not available", allow_module_level=True)
+from dmpbank.protocol import default_protocol, simulate_trial, synthesize
 
 
 @pytest.fixture(scope="module")
 def demos(tmp_path_factory):
     out = tmp_path_factory.mktemp("recorded")
-    assert synthesize is not None
     synthesize(out, n_subjects=1, n_repetitions=2, seed=0, progress=False)
     return out
 
@@ -52,3 +48,28 @@ def test_recorder_files_read_and_pose(demos):
         trials = json.loads(truth_path.read_text(encoding="utf-8")).get("trials", {})
         expected = {name for name, info in trials.items() if info.get("reject_reason")}
         assert rejected == expected
+
+
+@pytest.mark.parametrize(
+    ("task", "target_id", "repetition"),
+    [("handling-goods", 4, 1), ("hammering", 7, 2), ("screwing", 0, 1)],
+)
+def test_pose_and_events_match_the_ground_truth(demos, task, target_id, repetition):
+    """The reader recovers the recorder's events exactly and its wrist to about a millimetre."""
+    trial = simulate_trial(default_protocol(n_subjects=1, seed=0), 0, task, target_id, repetition)
+    row = next(
+        r
+        for r in read_manifest(demos)
+        if r.task == task and r.target_id == target_id and r.repetition == repetition
+    )
+    rec = read_c3d(row.path)
+    assert [e.label for e in rec.events] == [label for label, _ in trial.events]
+    # C3D stores event times as float32: ~1e-6 s at 10 s.
+    np.testing.assert_allclose(
+        [e.time_s for e in rec.events], [t for _, t in trial.events], atol=1e-5
+    )
+    np.testing.assert_allclose(rec.points, trial.points_mm / 1000.0, atol=1e-4, equal_nan=True)
+    pose = load_trial(row.path, task)
+    inner = slice(30, -30)  # away from the filter's edges
+    err = np.linalg.norm(pose.position_m[inner] - trial.wrist_m[inner], axis=1)
+    assert np.sqrt(np.mean(err**2)) < 2e-3, f"wrist RMSE {np.sqrt(np.mean(err**2)) * 1e3:.2f} mm"
