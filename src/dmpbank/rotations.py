@@ -24,6 +24,7 @@ __all__ = [
     "qnormalize",
     "quat_to_rpy",
     "rpy_to_quat",
+    "twist_angle",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -42,7 +43,7 @@ def qmul(a: Any, b: Any) -> FloatArray:
     b = np.asarray(b, dtype=float)
     aw, ax, ay, az = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
     bw, bx, by, bz = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out = np.empty(a.shape if a.shape == b.shape else np.broadcast_shapes(a.shape, b.shape))
     out[..., 0] = aw * bw - ax * bx - ay * by - az * bz
     out[..., 1] = aw * bx + ax * bw + ay * bz - az * by
     out[..., 2] = aw * by - ax * bz + ay * bw + az * bx
@@ -106,11 +107,23 @@ def qmean(q: Any) -> FloatArray:
 
 
 def quat_to_rpy(q: Any, *, unwrap: bool = True) -> FloatArray:
-    """Roll-pitch-yaw (fixed x-y-z, radians) of (n_steps, 4) wxyz quaternions, unwrapped in time."""
+    """Roll-pitch-yaw (fixed x-y-z, radians) of wxyz quaternions, unwrapped in time.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., n_steps, 4)
+        Time is the second-to-last axis.
+    unwrap : bool
+        Remove the 2 pi jumps along time.
+
+    Returns
+    -------
+    rpy : ndarray, shape (..., n_steps, 3)
+    """
     q = np.asarray(q, dtype=float)
     flat = q.reshape(-1, 4)
     rpy = Rotation.from_quat(flat[:, [1, 2, 3, 0]]).as_euler("xyz").reshape(*q.shape[:-1], 3)
-    out: FloatArray = np.unwrap(rpy, axis=0) if unwrap and rpy.ndim > 1 else rpy
+    out: FloatArray = np.unwrap(rpy, axis=-2) if unwrap and rpy.ndim > 1 else rpy
     return out
 
 
@@ -119,4 +132,26 @@ def rpy_to_quat(rpy: Any) -> FloatArray:
     rpy = np.asarray(rpy, dtype=float)
     xyzw = Rotation.from_euler("xyz", rpy.reshape(-1, 3)).as_quat()
     out: FloatArray = xyzw[:, [3, 0, 1, 2]].reshape(*rpy.shape[:-1], 4)
+    return out
+
+
+def twist_angle(q: Any, reference: Any, axis: Any = (1.0, 0.0, 0.0)) -> FloatArray:
+    """Rotation about a body axis relative to a reference orientation, radians.
+
+    The component along ``axis`` (body frame) of the rotation vector of
+    ``conj(reference) * q``; independent of the frame ``q`` is expressed in.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+    reference : array_like, shape (4,) or broadcastable
+    axis : array_like, shape (3,)
+        Unit axis in the body frame (the tool axis is x for dmpbank's tool frames).
+
+    Returns
+    -------
+    angle : ndarray, shape (...)
+    """
+    rel = qlog(qmul(qconj(reference), q))
+    out: FloatArray = rel @ (np.asarray(axis, dtype=float) / np.linalg.norm(axis))
     return out

@@ -25,7 +25,7 @@ PAPER_PRESET           the paper's meta-parameters (``preset="paper"``)
 from dmpbank.dmp._basis import IllConditionedWarning
 from dmpbank.dmp._discrete import DegenerateDemoWarning, DiscreteDMP
 from dmpbank.dmp._params import PAPER_PRESET
-from dmpbank.dmp._quaternion import QuaternionDMP, RhythmicQuaternionDMP
+from dmpbank.dmp._quaternion import QuaternionDMP, RhythmicQuaternionDMP, limit_cycles
 from dmpbank.dmp._rhythmic import RhythmicDMP, estimate_period
 
 __all__ = [
@@ -37,4 +37,5 @@ __all__ = [
     "RhythmicDMP",
     "RhythmicQuaternionDMP",
     "estimate_period",
+    "limit_cycles",
 ]

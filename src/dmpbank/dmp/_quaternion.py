@@ -32,7 +32,7 @@ from dmpbank.dmp._validate import as_time, check_choice, check_fitted, check_pos
 from dmpbank.errors import InputError
 from dmpbank.rotations import continuous, qconj, qlog, qmean, qmul
 
-__all__ = ["QuaternionDMP", "RhythmicQuaternionDMP"]
+__all__ = ["QuaternionDMP", "RhythmicQuaternionDMP", "limit_cycles"]
 
 FloatArray = NDArray[np.float64]
 QuatDerivatives = tuple[FloatArray, FloatArray, FloatArray]
@@ -100,8 +100,8 @@ def _integrate(
         Goal or anchor per trajectory.
     forcing : ndarray, shape (n_steps, n, 3)
         Forcing at the samples, held linearly in between.
-    s : ndarray, shape (n_steps,)
-        Scaled time.
+    s : ndarray, shape (n_steps,) or (n_steps, n)
+        Scaled time, shared or per trajectory.
 
     Returns
     -------
@@ -109,6 +109,9 @@ def _integrate(
     eta : ndarray, shape (n_steps, n, 3)
     """
     n_steps = len(s)
+    steps = np.diff(s, axis=0)
+    if steps.ndim == 2:
+        steps = steps[:, :, None]
     q_out = np.empty((n_steps, *q0.shape))
     eta_out = np.empty((n_steps, *eta0.shape))
     q, eta = q0.copy(), eta0.copy()
@@ -121,7 +124,7 @@ def _integrate(
         return dq, de
 
     for k in range(n_steps - 1):
-        h = s[k + 1] - s[k]
+        h = steps[k]
         f0, f1 = forcing[k], forcing[k + 1]
         fm = 0.5 * (f0 + f1)
         k1q, k1e = rates(q, eta, f0)
@@ -133,6 +136,18 @@ def _integrate(
         eta = eta + h / 6.0 * (k1e + 2 * k2e + 2 * k3e + k4e)
         q_out[k + 1], eta_out[k + 1] = q, eta
     return q_out, eta_out
+
+
+#: Largest |lambda h| of an RK4 step (lambda = -sqrt(alpha_z beta_z), the spring's rate):
+#: well inside RK4's stability limit (2.78) and accurate to ~1e-5 rad.
+MAX_STEP_RATE = 0.5
+
+
+def _substeps(requested: int, grid: FloatArray, tau: float, alpha_z: float, beta_z: float) -> int:
+    """At least ``requested`` RK4 steps per output step, and enough for stability."""
+    h = float(np.max(np.diff(grid))) / tau
+    needed = int(np.ceil(h * np.sqrt(alpha_z * beta_z) / MAX_STEP_RATE))
+    return max(int(requested), needed)
 
 
 def _finish(
@@ -334,7 +349,8 @@ class QuaternionDMP:
         starts = np.broadcast_to(starts, (n, 4)).copy()
         grid = self.t_ if t is None else as_time(t)
         tau = float(grid[-1] - grid[0])
-        s = refine((grid - grid[0]) / tau, self.substeps)
+        steps = _substeps(self.substeps, grid, tau, self.alpha_z, self.beta_z)
+        s = refine((grid - grid[0]) / tau, steps)
         profile = self.basis.features(s) @ self.weights_  # (n_fine, 3)
         d_ref = qlog(qmul(self.goal_, qconj(self.start_)))
         d_new = qlog(qmul(goals, qconj(starts)))
@@ -350,7 +366,7 @@ class QuaternionDMP:
             eta,
             goals,
             forcing,
-            self.substeps,
+            steps,
             0,
             tau,
             self.alpha_z,
@@ -438,7 +454,7 @@ class RhythmicQuaternionDMP:
         width_domain: Literal["period", "radians"] = "period",
         regularization: float = 1e-10,
         oversample: int = 4,
-        substeps: int = 2,
+        substeps: int = 1,
     ) -> None:
         if int(n_basis) != n_basis or n_basis < 3:
             raise InputError(f"n_basis must be an integer >= 3, got {n_basis!r}")
@@ -526,9 +542,7 @@ class RhythmicQuaternionDMP:
         self.start_ = qmean(demos[:, 0])
         self.t_ = t.copy()
         self.n_demos_ = len(demos)
-        # For the error report one period of warm-up suffices (the transient decays by
-        # exp(-2 pi sqrt(az bz)) per period) and one RK4 step per sample is accurate to ~1e-5 rad.
-        repro = self.rollout(t, warmup_periods=1.0, substeps=1)
+        repro = self.rollout(t)
         assert isinstance(repro, np.ndarray)
         ang = np.linalg.norm(qlog(qmul(repro[None], qconj(demos))), axis=-1)
         self.fit_error_ = float(np.sqrt(np.mean(ang**2)))
@@ -542,7 +556,7 @@ class RhythmicQuaternionDMP:
         *,
         amplitude: float = 1.0,
         derivatives: bool = False,
-        warmup_periods: float = 2.0,
+        warmup_periods: float = 1.0,
         substeps: int | None = None,
     ) -> FloatArray | QuatDerivatives:
         """Integrate the oscillation for any number of periods.
@@ -560,7 +574,8 @@ class RhythmicQuaternionDMP:
             Also return the angular velocity and acceleration.
         warmup_periods : float
             Periods integrated from rest at the anchor before ``t[0]`` when ``start`` is not
-            given (the state is then on the limit cycle).
+            given; one suffices to be on the limit cycle (the transient decays by
+            ``exp(-2 pi sqrt(alpha_z beta_z))`` ~ 5e-28 per period).
         substeps : int, optional
             RK4 steps per output sample; the instance's ``substeps`` by default.
 
@@ -583,8 +598,14 @@ class RhythmicQuaternionDMP:
         n = max(len(anchors), len(starts))
         anchors = np.broadcast_to(anchors, (n, 4)).copy()
         starts = np.broadcast_to(starts, (n, 4)).copy()
-        steps = self.substeps if substeps is None else _check_count(substeps, "substeps")
         grid = self.t_ if t is None else as_time(t)
+        steps = _substeps(
+            self.substeps if substeps is None else _check_count(substeps, "substeps"),
+            grid,
+            self.tau_,
+            self.alpha_z,
+            self.beta_z,
+        )
         phi = refine((grid - grid[0]) / self.tau_, steps)
         n_warm = 0
         if steady:
@@ -659,3 +680,62 @@ class RhythmicQuaternionDMP:
         dmp.tau_ = dmp.period_s_ / (2.0 * np.pi)
         dmp.fit_error_ = float(arrays.get("fit_error", np.nan))
         return dmp
+
+
+def limit_cycles(
+    dmps: list[RhythmicQuaternionDMP],
+    grids: list[FloatArray] | None = None,
+    amplitudes: list[float] | None = None,
+) -> list[FloatArray]:
+    """The limit cycles of several rhythmic quaternion DMPs, integrated together.
+
+    Equivalent to ``[d.rollout(g) for d, g in zip(dmps, grids)]`` (anchor and amplitude as
+    fitted), but one RK4 loop serves all of them: their scaled-time grids are padded to the
+    longest, so the Python overhead per step is paid once instead of once per DMP.
+
+    Parameters
+    ----------
+    dmps : list of RhythmicQuaternionDMP
+        Fitted, with equal ``alpha_z`` and ``beta_z``.
+    grids : list of ndarray, optional
+        Output grid per DMP (its demonstrated grid by default).
+    amplitudes : list of float, optional
+        Forcing amplitude per DMP (1 by default).
+
+    Returns
+    -------
+    list of ndarray, shape (n_steps_i, 4)
+    """
+    if not dmps:
+        return []
+    grids = [d.t_ for d in dmps] if grids is None else [as_time(g) for g in grids]
+    gains = {(d.alpha_z, d.beta_z) for d in dmps}
+    if len(gains) != 1:
+        raise InputError("limit_cycles needs DMPs with equal alpha_z and beta_z")
+    alpha_z, beta_z = gains.pop()
+    phis, warm, subs = [], [], []
+    for d, g in zip(dmps, grids, strict=True):
+        check_fitted(d)
+        n_sub = _substeps(d.substeps, g, d.tau_, alpha_z, beta_z)
+        subs.append(n_sub)
+        phi = refine((g - g[0]) / d.tau_, n_sub)
+        h = float(np.median(np.diff(phi)))
+        n_warm = int(np.ceil(2.0 * np.pi / h))
+        phis.append(np.concatenate([phi[0] - h * np.arange(n_warm, 0, -1), phi]))
+        warm.append(n_warm)
+    length = max(len(p) for p in phis)
+    s = np.empty((length, len(dmps)))
+    forcing = np.empty((length, len(dmps), 3))
+    for i, (d, p) in enumerate(zip(dmps, phis, strict=True)):
+        h = p[-1] - p[-2]
+        padded = np.concatenate([p, p[-1] + h * np.arange(1, length - len(p) + 1)])
+        s[:, i] = padded
+        assert d.weights_ is not None
+        gain = 1.0 if amplitudes is None else float(amplitudes[i])
+        forcing[:, i, :] = gain * (d.basis.features(padded) @ d.weights_)
+    anchors = np.stack([d.anchor_ for d in dmps])
+    q, _ = _integrate(anchors, np.zeros((len(dmps), 3)), anchors, forcing, s, alpha_z, beta_z)
+    return [
+        q[w : w + (len(g) - 1) * n + 1 : n, i]
+        for i, (g, w, n) in enumerate(zip(grids, warm, subs, strict=True))
+    ]

@@ -270,6 +270,17 @@ class RhythmicDMP:
         self.fit_error_ = float(np.sqrt(np.mean(np.sum((repro[None] - demos) ** 2, axis=2))))
         return self
 
+    def spring_response(self, t: Any = None) -> FloatArray:
+        """Free response ``e(t) / e(t0)`` of the spring from rest, shape (n_steps,).
+
+        A rollout from ``start`` about ``anchor`` is ``anchor + spring_response * (start -
+        anchor) + forced(t)``; so moving the anchor by ``d`` moves the plan by
+        ``(1 - spring_response) * d``.
+        """
+        check_fitted(self)
+        grid = self.t_ if t is None else as_time(t)
+        return np.asarray(self._response(grid, False).free[:, 0, 0], dtype=float)
+
     def _response(self, t: FloatArray, steady: bool) -> GridResponse:
         key = (t.tobytes(), steady)
         resp = self._cache.get(key)
