@@ -18,7 +18,14 @@ __all__ = ["main"]
 
 
 def _build_parser() -> argparse.ArgumentParser:
-    from dmpbank import _cli_demo
+    from dmpbank import (
+        _cli_dataset,
+        _cli_demo,
+        _cli_evaluate,
+        _cli_plan,
+        _cli_residuals,
+        _cli_synthesize,
+    )
 
     parser = argparse.ArgumentParser(
         prog="dmpbank",
@@ -27,7 +34,14 @@ def _build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"dmpbank {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for module in (_cli_demo,):
+    for module in (
+        _cli_demo,
+        _cli_synthesize,
+        _cli_residuals,
+        _cli_plan,
+        _cli_dataset,
+        _cli_evaluate,
+    ):
         module.register(sub)
     return parser
 

@@ -10,7 +10,6 @@ import pytest
 from dmpbank.markers import DEFAULT_MARKER_MAP
 from dmpbank.mocap import TrialRejected, load_trial, read_c3d, read_manifest
 from dmpbank.mocap._c3dformat import parse_c3d
-
 from dmpbank.protocol import default_protocol, simulate_trial, synthesize
 
 

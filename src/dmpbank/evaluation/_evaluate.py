@@ -1,0 +1,175 @@
+"""Table I: every sub-task on the paper's 990-target grid, by both criteria, for each method."""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dmpbank.evaluation._criteria import judge_discrete, judge_hammering, judge_screwing
+from dmpbank.evaluation_grid import P0, grid_targets
+from dmpbank.planning import METHODS, Planner
+from dmpbank.tasks import SUBTASKS
+
+__all__ = ["PAPER_TABLE", "Evaluation", "SubtaskResult", "evaluate", "evaluate_subtask"]
+
+FloatArray = NDArray[np.float64]
+
+#: The paper's Table I, success rate in percent (None: not computed in the paper).
+PAPER_TABLE: dict[tuple[str, str], float | None] = {
+    ("handling-goods", "reaching"): 81.81,
+    ("handling-goods", "moving"): 82.42,
+    ("handling-goods", "homing"): 90.90,
+    ("hammering", "reaching-hammer"): 78.79,
+    ("hammering", "reaching-nail"): 62.37,
+    ("hammering", "hammering"): 55.86,
+    ("hammering", "releasing-hammer"): 75.75,
+    ("hammering", "homing"): 62.22,
+    ("screwing", "reaching-screwdriver"): 56.24,
+    ("screwing", "reaching-screw"): 65.35,
+    ("screwing", "screwing"): None,
+    ("screwing", "releasing-screwdriver"): 63.33,
+    ("screwing", "homing"): 58.78,
+}
+
+
+@dataclass
+class SubtaskResult:
+    """One row of Table I for one method (the JSON ``results`` entries of INTERFACES)."""
+
+    method: str
+    task: str
+    subtask: str
+    n_targets: int
+    n_success: int
+    success_rate: float
+    n_outside_workspace: int
+    n_goal_missed: int
+    n_refused: int
+    shape_deviation_mm: float | None
+    paper_success_rate: float | None
+    refusals: list[dict[str, Any]] = field(default_factory=list)
+
+    def as_json(self) -> dict[str, Any]:
+        """The INTERFACES keys (refusals go to the report folder, not the JSON)."""
+        out = asdict(self)
+        out.pop("refusals")
+        return out
+
+
+@dataclass
+class Evaluation:
+    """All rows, and the wall time per method (plan and judge, after loading)."""
+
+    results: list[SubtaskResult]
+    seconds: dict[str, float]
+    n_targets: int
+
+
+def evaluate_subtask(
+    planner: Planner, task: str, subtask: str, method: str, targets: FloatArray
+) -> SubtaskResult:
+    """Plan and judge one sub-task on ``targets`` (robot frame) with one method."""
+    idx = planner.index(task, subtask)
+    family = idx.cloud.family
+    starts = P0 if family == "discrete" else targets
+    batch = planner.batch(task, subtask, targets, starts, method)
+    n = len(targets)
+    inside = np.zeros(n, dtype=bool)
+    second = np.zeros(n, dtype=bool)
+    emitted = np.zeros(n, dtype=bool)
+    deviation = np.full(n, np.nan)
+    for g in batch.groups:
+        sel = g.indices
+        emitted[sel] = True
+        if family == "discrete":
+            ins, ok = judge_discrete(g.position, targets[sel])
+        elif family == "hammering":
+            period = idx.dmp(g.variant, g.record).period_s_
+            ins, ok = judge_hammering(
+                g.position, targets[sel], 1.0 / float(g.t[1] - g.t[0]), period
+            )
+        else:
+            assert g.quaternion is not None
+            period = idx.dmp(g.variant, g.record).period_s_
+            demo = float(idx.cloud.table["amplitude"][g.record])
+            ins, ok = judge_screwing(
+                g.position, g.quaternion, targets[sel], 1.0 / float(g.t[1] - g.t[0]), period, demo
+            )
+        inside[sel] = ins
+        second[sel] = ok
+        if g.shape_deviation is not None:
+            deviation[sel] = g.shape_deviation
+    success = inside & second & emitted
+    dev = None
+    if method == "dmpbank" and family == "discrete":
+        dev = float(np.nanmedian(deviation) * 1e3)
+    refusals = [
+        {"target": targets[i].tolist(), "reason": reason}
+        for i, reason in sorted(batch.refused.items())
+    ]
+    return SubtaskResult(
+        method=method,
+        task=task,
+        subtask=subtask,
+        n_targets=n,
+        n_success=int(success.sum()),
+        success_rate=float(100.0 * success.sum() / n),
+        n_outside_workspace=int((emitted & ~inside).sum()),
+        n_goal_missed=int((emitted & ~second).sum()),
+        n_refused=len(batch.refused),
+        shape_deviation_mm=dev,
+        paper_success_rate=PAPER_TABLE[(task, subtask)],
+        refusals=refusals,
+    )
+
+
+def evaluate(
+    planner: Planner,
+    methods: Sequence[str] = ("paper", "dmpbank"),
+    *,
+    targets: FloatArray | None = None,
+    progress: bool = True,
+) -> Evaluation:
+    """Table I for every sub-task and method.
+
+    Parameters
+    ----------
+    planner : Planner
+    methods : sequence of str
+    targets : ndarray, shape (n_targets, 3), optional
+        The paper's 990-point grid by default.
+    progress : bool
+        A tqdm bar on stderr when it is a terminal.
+    """
+    from tqdm import tqdm
+
+    grid = grid_targets() if targets is None else np.asarray(targets, dtype=float)
+    pairs = [(task, sub) for task, subs in SUBTASKS.items() for sub in subs]
+    for task, sub in pairs:  # start-up: KD-trees, not timed
+        planner.index(task, sub)
+    results: list[SubtaskResult] = []
+    seconds: dict[str, float] = {}
+    bar = tqdm(
+        total=len(pairs) * len(methods),
+        desc="evaluate",
+        unit="sub-task",
+        disable=not (progress and sys.stderr.isatty()),
+    )
+    for method in methods:
+        if method not in METHODS:
+            from dmpbank.errors import InputError
+
+            raise InputError(f"unknown method {method!r}; valid methods: {', '.join(METHODS)}")
+        started = time.perf_counter()
+        for task, sub in pairs:
+            results.append(evaluate_subtask(planner, task, sub, method, grid))
+            bar.update()
+        seconds[method] = time.perf_counter() - started
+    bar.close()
+    return Evaluation(results, seconds, len(grid))

@@ -1,0 +1,421 @@
+"""Method ``dmpbank``: the robust formulation, kept inside the workspace, shape kept.
+
+Discrete sub-tasks
+    The nearest record's *robust* DMP (no per-dimension division, lifts stay lifts) is rolled
+    out; the plan is ``p = p_spring + F`` with ``p_spring`` the zero-forcing response (each axis
+    moves monotonically from start to goal, so it lies in the box whenever they do) and ``F``
+    the forced part, both linear in the weights. Where ``p`` leaves the box, the forced part of
+    that robot axis alone is scaled by the largest gain ``alpha_d`` in [0, 1] that keeps every
+    sample inside (a closed form: the constraints are linear in ``alpha_d``). This is the
+    nearest plan inside the box within the family that scales each axis's forcing, it always
+    exists (``alpha = 0``), costs one extra rollout, and is vectorised over all targets; a
+    general quadratic program over all weights would flatten less but needs one solve per
+    target.
+Hammering
+    Among the ``k`` nearest records, each turned about the vertical to a few headings (as
+    demonstrated first: a person hammers the same way facing another side), the first whose
+    strikes fit: the nail stays the strike point and the oscillation is scaled about it by the
+    largest amplitude ``r`` <= 1, and shifted by at most 5 mm per axis, that keep the plan
+    inside (the plan is linear in both; :func:`fit_amplitude_and_shift`), provided ``r`` times
+    the record's strike height is not below the smallest strike height demonstrated. Otherwise
+    the target is refused, with the reason.
+Screwing
+    The tool is held at the screw and turned by the record's quaternion DMP on its limit cycle,
+    its amplitude calibrated to the demonstrated rotation per cycle.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dmpbank.dmp import DiscreteDMP, RhythmicDMP, RhythmicQuaternionDMP, limit_cycles
+from dmpbank.evaluation_grid import TOLERANCE_M, WORKSPACE_MAX, WORKSPACE_MIN
+from dmpbank.rotations import qmul, quat_to_rpy
+
+if TYPE_CHECKING:
+    from dmpbank.planning._frame import FrameMap
+    from dmpbank.planning._plan import BatchResult, Planner, _CloudIndex
+
+__all__ = ["fit_amplitude_and_shift", "improved_batch", "max_gain"]
+
+FloatArray = NDArray[np.float64]
+
+#: Candidates tried per hammering target.
+N_CANDIDATES = 5
+#: Headings about the vertical tried for each candidate, as demonstrated first.
+HEADINGS_RAD: tuple[float, ...] = tuple(
+    np.deg2rad([0.0, 45.0, -45.0, 90.0, -90.0, 135.0, -135.0, 180.0]).tolist()
+)
+
+
+def max_gain(base: FloatArray, delta: FloatArray, axis: tuple[int, ...]) -> FloatArray:
+    """Largest ``a`` in [0, 1] with ``base + a * delta`` inside the workspace box.
+
+    Parameters
+    ----------
+    base, delta : ndarray, shape (n, n_steps, 3)
+        ``base`` must be inside (up to the tolerance).
+    axis : tuple of int
+        Axes reduced over: ``(1,)`` for one gain per robot axis, ``(1, 2)`` for one per plan.
+
+    Returns
+    -------
+    gain : ndarray
+        Shape (n, 3) or (n,).
+    """
+    lo = WORKSPACE_MIN - TOLERANCE_M / 2
+    hi = WORKSPACE_MAX + TOLERANCE_M / 2
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        up = np.where(delta > 0, (hi - base) / delta, np.inf)
+        down = np.where(delta < 0, (lo - base) / delta, np.inf)
+    bound = np.minimum(up, down).min(axis=axis)
+    out: FloatArray = np.clip(bound, 0.0, 1.0)
+    return out
+
+
+def _zero(dmp: DiscreteDMP) -> DiscreteDMP:
+    arrays = dmp.to_arrays()
+    arrays["weights"] = np.zeros_like(arrays["weights"])
+    return DiscreteDMP.from_arrays(arrays)
+
+
+def _discrete(
+    planner: Planner,
+    idx: _CloudIndex,
+    targets: FloatArray,
+    starts: FloatArray,
+    query: FloatArray,
+) -> BatchResult:
+    from dmpbank.planning._plan import Batch, BatchResult
+
+    f = planner.frame
+    distance, nearest = idx.tree.query(query)
+    groups = []
+    for record in np.unique(nearest):
+        sel = np.flatnonzero(nearest == record)
+        dmp: DiscreteDMP = idx.dmp("robust", int(record))
+        key = ("robust-zero", int(record))
+        if key not in idx.cache:
+            idx.cache[key] = _zero(dmp)
+        spring: DiscreteDMP = idx.cache[key]
+        goals_h, starts_h = f.to_shoulder(targets[sel]), f.to_shoulder(starts[sel])
+        full = dmp.rollout(goals_h, start=starts_h, derivatives=True)
+        base = spring.rollout(goals_h, start=starts_h, derivatives=True)
+        p_base = f.to_robot(base[0])
+        forced = [f.vectors_to_robot(a - b) for a, b in zip(full, base, strict=True)]
+        gain = max_gain(p_base, forced[0], axis=(1,))  # (m, 3)
+        g = gain[:, None, :]
+        position = p_base + g * forced[0]
+        velocity = f.vectors_to_robot(base[1]) + g * forced[1]
+        acceleration = f.vectors_to_robot(base[2]) + g * forced[2]
+        deviation = np.sqrt(np.mean(np.sum(((1.0 - g) * forced[0]) ** 2, axis=2), axis=1))
+        groups.append(
+            Batch(
+                sel,
+                int(record),
+                "robust",
+                distance[sel],
+                dmp.t_ - dmp.t_[0],
+                position,
+                velocity,
+                acceleration,
+                None,
+                None,
+                deviation,
+                gain,
+            )
+        )
+    return BatchResult(groups, {})
+
+
+def _prefetch_cycles(planner: Planner, idx: _CloudIndex, records: list[int]) -> None:
+    """The records' orientation limit cycles, integrated together (see ``limit_cycles``).
+
+    For screwing the forcing amplitude is calibrated so that the cycle turns the tool about its
+    axis by the demonstrated median rotation per cycle (the fitted average cycle of a human
+    demonstration, whose cycles vary in period and size, turns by 0.88-1.06 of it): a second
+    batched pass at amplitude ``demonstrated / obtained``.
+    """
+    todo = sorted({r for r in records if ("orientation-cycle", r) not in idx.cache})
+    if not todo:
+        return
+    dmps: list[RhythmicQuaternionDMP] = [idx.dmp("orientation", r) for r in todo]
+    cycles = limit_cycles(dmps)
+    if idx.cloud.family == "screwing":
+        from dmpbank.evaluation._criteria import cycle_rotations
+
+        gains = []
+        for r, d, cyc in zip(todo, dmps, cycles, strict=True):
+            rate = 1.0 / float(d.t_[1] - d.t_[0])
+            obtained = float(np.median(cycle_rotations(cyc[None], rate, d.period_s_)[0]))
+            demonstrated = float(idx.cloud.table["amplitude"][r])
+            gains.append(demonstrated / obtained if obtained > 1e-9 else 1.0)
+        cycles = limit_cycles(dmps, amplitudes=gains)
+    rot = planner.frame.rotation_quat_wxyz()
+    for r, cycle in zip(todo, cycles, strict=True):
+        quat = qmul(rot, cycle)
+        idx.cache[("orientation-cycle", r)] = (quat, quat_to_rpy(quat))
+
+
+def _orientation(
+    planner: Planner, idx: _CloudIndex, record: int, grid: FloatArray, n: int
+) -> tuple[FloatArray, FloatArray]:
+    """The record's quaternion DMP on its limit cycle, in the robot frame, for ``n`` plans.
+
+    The swing of the tool is kept as demonstrated even when the hammering amplitude is scaled
+    (the wrist's rotation does not move the tool position here).
+    """
+    key = ("orientation-cycle", record)
+    if key not in idx.cache:
+        odmp: RhythmicQuaternionDMP = idx.dmp("orientation", record)
+        quat = qmul(planner.frame.rotation_quat_wxyz(), odmp.rollout(grid))
+        idx.cache[key] = (quat, quat_to_rpy(quat))
+    quat, rpy = idx.cache[key]
+    return np.broadcast_to(quat, (n, *quat.shape)), np.broadcast_to(rpy, (n, *rpy.shape))
+
+
+def fit_amplitude_and_shift(
+    a: FloatArray, q: FloatArray, w: FloatArray, max_shift_m: float, iterations: int = 40
+) -> tuple[FloatArray, FloatArray]:
+    """Largest amplitude ``r`` in [0, 1], and the smallest shift ``d``, that keep a plan inside.
+
+    The plan is ``p(t) = a(t) + r q(t) + w(t) d`` (robot frame, every term linear): ``a`` the plan
+    without oscillation, ``q`` the oscillation at full amplitude, ``w = 1 - spring`` the effect of
+    moving the anchor by ``d`` (``|d_i| <= max_shift_m`` per axis). For a given ``r`` each axis
+    gives an interval of feasible ``d_i``; the feasible ``r`` form an interval containing 0
+    (the plan is then at rest at the nail), found by bisection, vectorised over targets.
+
+    Parameters
+    ----------
+    a, q : ndarray, shape (m, n_steps, 3)
+    w : ndarray, shape (n_steps,)
+    max_shift_m : float
+    iterations : int
+
+    Returns
+    -------
+    r : ndarray, shape (m,)
+    shift : ndarray, shape (m, 3)
+        The feasible shift closest to zero at ``r``.
+    """
+    lo_box = WORKSPACE_MIN - TOLERANCE_M / 2
+    hi_box = WORKSPACE_MAX + TOLERANCE_M / 2
+    free = w > 1e-9
+    wf = w[free][None, :, None]
+
+    def interval(r: FloatArray) -> tuple[NDArray[np.bool_], FloatArray, FloatArray]:
+        p = a + r[:, None, None] * q
+        fixed_ok = np.all((p[:, ~free] >= lo_box) & (p[:, ~free] <= hi_box), axis=(1, 2))
+        lower = ((lo_box - p[:, free]) / wf).max(axis=1)
+        upper = ((hi_box - p[:, free]) / wf).min(axis=1)
+        lower = np.maximum(lower, -max_shift_m)
+        upper = np.minimum(upper, max_shift_m)
+        ok = fixed_ok & np.all(lower <= upper, axis=1)
+        return ok, lower, upper
+
+    m = len(a)
+    ok1, _, _ = interval(np.ones(m))
+    good = np.zeros(m)
+    bad = np.ones(m)
+    good[ok1] = 1.0
+    for _ in range(iterations):
+        mid = 0.5 * (good + bad)
+        ok, _, _ = interval(mid)
+        good = np.where(ok & ~ok1, mid, good)
+        bad = np.where(~ok & ~ok1, mid, bad)
+    ok, lower, upper = interval(good)
+    shift = np.clip(0.0, lower, upper)
+    shift[~ok] = 0.0
+    return np.where(ok, good, 0.0), shift
+
+
+#: Largest shift of the oscillation per robot axis (the strikes then land within ~9 mm of the
+#: nail, inside the 15 mm criterion), metres.
+MAX_SHIFT_M = 0.005
+
+
+def _hammering(
+    planner: Planner,
+    idx: _CloudIndex,
+    targets: FloatArray,
+    starts: FloatArray,
+    query: FloatArray,
+) -> BatchResult:
+    from dmpbank.planning._plan import Batch, BatchResult
+
+    f = planner.frame
+    amplitudes = np.asarray(idx.cloud.table["amplitude"], dtype=float)
+    smallest = float(amplitudes.min())
+    k = min(N_CANDIDATES, idx.cloud.n_records)
+    distance, cand = idx.tree.query(query, k=k)
+    distance, cand = distance.reshape(len(query), k), cand.reshape(len(query), k)
+    pending = np.arange(len(targets))
+    # target -> (record, key distance, amplitude r, shift (3,), heading)
+    chosen: dict[int, tuple[int, float, float, FloatArray, float]] = {}
+    needed: dict[int, float] = {}
+    for j in range(k):
+        for heading in HEADINGS_RAD:
+            if len(pending) == 0:
+                break
+            rot = _rz(heading)
+            rec_j = cand[pending, j]
+            still = []
+            for record in np.unique(rec_j):
+                sel = pending[rec_j == record]
+                a, q, w = _hammer_terms(f, idx, int(record), targets[sel], starts[sel])
+                r, shift = fit_amplitude_and_shift(a, q @ rot.T, w, MAX_SHIFT_M)
+                r_min = smallest / float(amplitudes[int(record)])
+                for t_i, r_i, s_i in zip(sel, r, shift, strict=True):
+                    if r_i >= r_min - 1e-12:
+                        chosen[int(t_i)] = (
+                            int(record),
+                            float(distance[t_i, j]),
+                            float(r_i),
+                            s_i,
+                            heading,
+                        )
+                    else:
+                        needed[int(t_i)] = min(
+                            needed.get(int(t_i), np.inf), float(r_i * amplitudes[int(record)])
+                        )
+                        still.append(int(t_i))
+            pending = np.array(sorted(still), dtype=int)
+    refused = {
+        int(t_i): (
+            f"no demonstrated hammering fits inside the workspace: the strikes could be at most "
+            f"{needed[int(t_i)] * 1e3:.0f} mm high there, the smallest demonstrated is "
+            f"{smallest * 1e3:.0f} mm (the {k} nearest records tried, each turned to "
+            f"{len(HEADINGS_RAD)} headings about the vertical and shifted by up to "
+            f"{MAX_SHIFT_M * 1e3:.0f} mm per axis)"
+        )
+        for t_i in pending
+    }
+    groups = []
+    by_key: dict[tuple[int, float], list[int]] = {}
+    for t_i, (record, _, _, _, heading) in chosen.items():
+        by_key.setdefault((record, heading), []).append(t_i)
+    _prefetch_cycles(planner, idx, sorted({rec for rec, _ in by_key}))
+    for (record, heading), members in sorted(by_key.items()):
+        sel = np.array(sorted(members), dtype=np.intp)
+        r = np.array([chosen[int(t)][2] for t in sel])
+        shift = np.stack([chosen[int(t)][3] for t in sel])
+        rot = _rz(heading)
+        pdmp: RhythmicDMP = idx.dmp("position", record)
+        offset = pdmp.anchor_ - idx.cloud.keys()[record]
+        nails_h, starts_h = f.to_shoulder(targets[sel]), f.to_shoulder(starts[sel])
+        grid = pdmp.t_
+        rest = pdmp.rollout(grid, anchor=nails_h, start=starts_h, amplitude=0.0, derivatives=True)
+        full = pdmp.rollout(
+            grid, anchor=nails_h + offset, start=starts_h, amplitude=1.0, derivatives=True
+        )
+        w = 1.0 - pdmp.spring_response(grid)
+        dw = np.gradient(w, grid)
+        ddw = np.gradient(dw, grid)
+        rr = r[:, None, None]
+        terms = []
+        for a0, a1, wk in zip(rest, full, (w, dw, ddw), strict=True):
+            osc = f.vectors_to_robot(a1 - a0) @ rot.T
+            terms.append(rr * osc + wk[None, :, None] * shift[:, None, :])
+        position = f.to_robot(rest[0]) + terms[0]
+        velocity = f.vectors_to_robot(rest[1]) + terms[1]
+        acceleration = f.vectors_to_robot(rest[2]) + terms[2]
+        quat, _ = _orientation(planner, idx, record, grid, len(sel))
+        quat = qmul(_qz(heading), quat)
+        groups.append(
+            Batch(
+                sel,
+                record,
+                "position",
+                np.array([chosen[int(t)][1] for t in sel]),
+                grid - grid[0],
+                position,
+                velocity,
+                acceleration,
+                quat,
+                quat_to_rpy(quat),
+                None,
+                r,
+            )
+        )
+    return BatchResult(groups, refused)
+
+
+def _rz(angle: float) -> FloatArray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _qz(angle: float) -> FloatArray:
+    return np.array([np.cos(angle / 2), 0.0, 0.0, np.sin(angle / 2)])
+
+
+def _hammer_terms(
+    f: FrameMap, idx: _CloudIndex, record: int, nails: FloatArray, starts: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``a`` (no oscillation), ``q`` (the oscillation) and ``w`` of :func:`fit_amplitude_and_shift`.
+
+    The anchor is ``nail + r offset`` (the strikes' lowest points stay at the nail) and the
+    forcing is scaled by ``r``, so the plan is ``a + r q``; ``q`` is a free vector (robot
+    frame) that may be turned about the vertical.
+    """
+    pdmp: RhythmicDMP = idx.dmp("position", record)
+    offset = pdmp.anchor_ - idx.cloud.keys()[record]
+    nails_h, starts_h = f.to_shoulder(nails), f.to_shoulder(starts)
+    p0 = pdmp.rollout(pdmp.t_, anchor=nails_h, start=starts_h, amplitude=0.0)
+    p1 = pdmp.rollout(pdmp.t_, anchor=nails_h + offset, start=starts_h, amplitude=1.0)
+    return f.to_robot(p0), f.vectors_to_robot(p1 - p0), 1.0 - pdmp.spring_response()
+
+
+def _screwing(
+    planner: Planner,
+    idx: _CloudIndex,
+    targets: FloatArray,
+    starts: FloatArray,
+    query: FloatArray,
+) -> BatchResult:
+    from dmpbank.planning._plan import Batch, BatchResult
+
+    distance, nearest = idx.tree.query(query)
+    groups = []
+    _prefetch_cycles(planner, idx, [int(r) for r in np.unique(nearest)])
+    for record in np.unique(nearest):
+        sel = np.flatnonzero(nearest == record)
+        odmp: RhythmicQuaternionDMP = idx.dmp("orientation", int(record))
+        grid = odmp.t_
+        n = len(sel)
+        position = np.broadcast_to(targets[sel][:, None, :], (n, len(grid), 3)).copy()
+        quat, rpy = _orientation(planner, idx, int(record), grid, n)
+        groups.append(
+            Batch(
+                sel,
+                int(record),
+                "orientation",
+                distance[sel],
+                grid - grid[0],
+                position,
+                np.zeros_like(position),
+                np.zeros_like(position),
+                quat,
+                rpy,
+            )
+        )
+    return BatchResult(groups, {})
+
+
+def improved_batch(
+    planner: Planner,
+    idx: _CloudIndex,
+    targets: FloatArray,
+    starts: FloatArray,
+    query: FloatArray,
+) -> BatchResult:
+    """Method ``dmpbank`` for one point cloud (see the module docstring)."""
+    family = idx.cloud.family
+    if family == "discrete":
+        return _discrete(planner, idx, targets, starts, query)
+    if family == "hammering":
+        return _hammering(planner, idx, targets, starts, query)
+    return _screwing(planner, idx, targets, starts, query)

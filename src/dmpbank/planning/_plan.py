@@ -1,0 +1,437 @@
+"""Task + target (+ start) -> Cartesian reference: the paper's planner (method ``paper``).
+
+The paper's "DMP parameters selection + DMP computation" (its Fig. 2): the record whose lookup
+key is nearest (a KD-tree per point cloud, in the robot frame) is integrated towards the new
+target from the new start with the paper's learned parameters (classic formulation, LWR).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+from dmpbank.dataset import PointCloud
+from dmpbank.dmp import DiscreteDMP, RhythmicDMP, RhythmicQuaternionDMP
+from dmpbank.errors import InputError
+from dmpbank.evaluation_grid import P0, inside_workspace
+from dmpbank.planning._frame import FrameMap, default_frame_map
+from dmpbank.rotations import qmul, quat_to_rpy, rpy_to_quat
+from dmpbank.tasks import check_ids
+
+__all__ = ["METHODS", "Batch", "BatchResult", "Plan", "Planner", "default_dataset_path", "plan"]
+
+FloatArray = NDArray[np.float64]
+
+#: Planning methods: ``dmpbank`` (robust and workspace-safe, the default) and ``paper``.
+METHODS: tuple[str, ...] = ("dmpbank", "paper")
+
+
+class OutsideWorkspaceWarning(UserWarning):
+    """The paper's method was asked for a target outside the evaluation workspace."""
+
+
+@dataclass
+class Plan:
+    """A Cartesian reference in the robot base frame.
+
+    Attributes
+    ----------
+    task, subtask, method : str
+    t : ndarray, shape (n_steps,)
+        Seconds from the start of the sub-task.
+    position, velocity, acceleration : ndarray, shape (n_steps, 3)
+        Metres, m/s, m/s^2 (the wrist, or the tool held at the wrist).
+    quaternion : ndarray, shape (n_steps, 4) or None
+        Orientation (w, x, y, z) of the tool or hand, robot frame; None for position-only
+        sub-tasks.
+    rpy : ndarray, shape (n_steps, 3) or None
+        The same orientation as roll-pitch-yaw (fixed x-y-z), unwrapped.
+    record : dict
+        The dataset record used (its table row, index and variant).
+    distance : float
+        Distance between the query and the record's lookup key, metres.
+    joints : ndarray, shape (n_steps, n_joints) or None
+    joint_names : list of str or None
+    """
+
+    task: str
+    subtask: str
+    method: str
+    t: FloatArray
+    position: FloatArray
+    velocity: FloatArray
+    acceleration: FloatArray
+    quaternion: FloatArray | None
+    rpy: FloatArray | None
+    record: dict[str, Any]
+    distance: float
+    joints: FloatArray | None = None
+    joint_names: list[str] | None = field(default=None)
+
+
+def default_dataset_path() -> Path:
+    """Path of the bundled dataset ``dmpbank/data/default.h5``."""
+    return Path(str(resources.files("dmpbank") / "data" / "default.h5"))
+
+
+def _point(value: Any, name: str) -> FloatArray:
+    arr = np.asarray(value, dtype=float) if value is not None else None
+    if arr is None or arr.shape != (3,):
+        raise InputError(f"{name} must be three numbers (x, y, z) in metres, got {value!r}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} must be finite, got {arr.tolist()}")
+    return arr
+
+
+class _CloudIndex:
+    """KD-tree over one point cloud's keys (robot frame) and lazily built DMPs."""
+
+    def __init__(self, cloud: PointCloud, frame: FrameMap) -> None:
+        self.cloud = cloud
+        keys = cloud.keys()
+        if len(keys) == 0:
+            raise InputError(f"the dataset has no records for {cloud.task}/{cloud.subtask}")
+        robot = frame.to_robot(keys.reshape(len(keys), -1, 3)).reshape(len(keys), -1)
+        self.tree = cKDTree(robot)
+        self._dmps: dict[tuple[str, int], Any] = {}
+        #: Per-record derived objects (zero-forcing DMPs, limit cycles), keyed by (what, record).
+        self.cache: dict[tuple[str, int], Any] = {}
+
+    def nearest(self, query: FloatArray) -> tuple[int, float]:
+        distance, index = self.tree.query(query)
+        return int(index), float(distance)
+
+    def dmp(self, variant: str, index: int) -> Any:
+        key = (variant, index)
+        if key not in self._dmps:
+            arrays = self.cloud.dmps[variant][index]
+            kind = str(arrays["kind"])
+            if kind == "discrete":
+                self._dmps[key] = DiscreteDMP.from_arrays(arrays)
+            elif kind == "rhythmic":
+                self._dmps[key] = RhythmicDMP.from_arrays(arrays)
+            elif kind == "rhythmic-quaternion":
+                self._dmps[key] = RhythmicQuaternionDMP.from_arrays(arrays)
+            else:
+                raise InputError(f"record kind {kind!r} cannot be planned")
+        return self._dmps[key]
+
+    def row(self, index: int, variant: str) -> dict[str, Any]:
+        out: dict[str, Any] = {"index": index, "variant": variant}
+        for name, column in self.cloud.table.items():
+            value = column[index]
+            out[name] = value.tolist() if isinstance(value, np.ndarray) else _plain(value)
+        return out
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, bytes):
+        return value.decode("utf-8")
+    return value
+
+
+class Planner:
+    """Plans any sub-task of a dataset; keeps KD-trees and DMPs warm between calls.
+
+    Parameters
+    ----------
+    dataset : Dataset
+        A loaded dataset (:func:`dmpbank.dataset.load_dataset`).
+    frame : FrameMap, optional
+        Robot <- shoulder map; :func:`default_frame_map` by default.
+    """
+
+    def __init__(self, dataset: Any, frame: FrameMap | None = None) -> None:
+        self.dataset = dataset
+        self.frame = frame if frame is not None else default_frame_map()
+        self._indices: dict[tuple[str, str], _CloudIndex] = {}
+
+    def index(self, task: str, subtask: str) -> _CloudIndex:
+        """The KD-tree and DMP cache of one point cloud."""
+        check_ids(task, subtask)
+        key = (task, subtask)
+        if key not in self._indices:
+            self._indices[key] = _CloudIndex(self.dataset.cloud(task, subtask), self.frame)
+        return self._indices[key]
+
+    def plan(
+        self,
+        task: str,
+        subtask: str,
+        target: Any,
+        start: Any = None,
+        method: str = "dmpbank",
+    ) -> Plan:
+        """Plan ``task/subtask`` to ``target`` from ``start`` (robot frame, metres).
+
+        Parameters
+        ----------
+        task, subtask : str
+        target : array_like, shape (3,)
+            Goal (discrete), nail (hammering) or screw (screwing), robot frame.
+        start : array_like, shape (3,), optional
+            Initial position; the paper's p0 by default.
+        method : {"dmpbank", "paper"}
+            ``dmpbank`` refuses a target outside the evaluation workspace; ``paper`` warns.
+
+        Returns
+        -------
+        Plan
+        """
+        check_ids(task, subtask)
+        if method not in METHODS:
+            raise InputError(f"unknown method {method!r}; valid methods: {', '.join(METHODS)}")
+        target_r = _point(target, "target")
+        start_r = P0.copy() if start is None else _point(start, "start")
+        outside = [
+            f"{name} {p.tolist()}"
+            for name, p in (("target", target_r), ("start", start_r))
+            if not inside_workspace(p[None, None])[0]
+        ]
+        if outside and method == "dmpbank":
+            raise InputError(
+                f"method dmpbank plans only inside the workspace x [-0.7, -0.45], "
+                f"y [-0.35, 0.35], z [0, 0.5] m; {' and '.join(outside)} lie outside"
+            )
+        if not inside_workspace(target_r[None, None])[0]:
+            warnings.warn(
+                f"target {target_r.tolist()} lies outside the evaluation workspace",
+                OutsideWorkspaceWarning,
+                stacklevel=2,
+            )
+        result = self.batch(task, subtask, target_r[None], start_r[None], method)
+        if result.refused:
+            raise InputError(f"{task}/{subtask} to {target_r.tolist()}: {result.refused[0]}")
+        g = result.groups[0]
+        idx = self.index(task, subtask)
+        return Plan(
+            task,
+            subtask,
+            method,
+            g.t,
+            g.position[0],
+            g.velocity[0],
+            g.acceleration[0],
+            None if g.quaternion is None else g.quaternion[0],
+            None if g.rpy is None else g.rpy[0],
+            idx.row(g.record, g.variant),
+            float(g.distance[0]),
+        )
+
+    def batch(
+        self,
+        task: str,
+        subtask: str,
+        targets: Any,
+        starts: Any,
+        method: str = "dmpbank",
+    ) -> BatchResult:
+        """Plan many targets at once, grouped by the record each one selects.
+
+        Parameters
+        ----------
+        task, subtask : str
+        targets : array_like, shape (n_targets, 3)
+            Robot frame, metres.
+        starts : array_like, shape (n_targets, 3) or (3,)
+        method : str
+            One of :data:`METHODS`.
+
+        Returns
+        -------
+        BatchResult
+        """
+        check_ids(task, subtask)
+        if method not in METHODS:
+            raise InputError(f"unknown method {method!r}; valid methods: {', '.join(METHODS)}")
+        targets_r = np.atleast_2d(np.asarray(targets, dtype=float))
+        starts_r = np.broadcast_to(np.asarray(starts, dtype=float), targets_r.shape)
+        idx = self.index(task, subtask)
+        if idx.cloud.family == "discrete":
+            query = np.concatenate([starts_r, targets_r], axis=1)
+        else:
+            query = targets_r
+        if method == "dmpbank":
+            from dmpbank.planning._improved import improved_batch
+
+            return improved_batch(self, idx, targets_r, starts_r, query)
+        distance, nearest = idx.tree.query(query)
+        groups = []
+        for record in np.unique(nearest):
+            sel = np.flatnonzero(nearest == record)
+            groups.append(
+                self._rollout(idx, int(record), targets_r[sel], starts_r[sel], sel, distance[sel])
+            )
+        return BatchResult(groups, {})
+
+    def _rollout(
+        self,
+        idx: _CloudIndex,
+        record: int,
+        targets: FloatArray,
+        starts: FloatArray,
+        sel: NDArray[np.intp],
+        distance: FloatArray,
+    ) -> Batch:
+        """The paper's rollout of one record for several targets (robot frame in and out)."""
+        f = self.frame
+        family = idx.cloud.family
+        if family == "discrete":
+            dmp: DiscreteDMP = idx.dmp("paper", record)
+            pos, vel, acc = dmp.rollout(
+                f.to_shoulder(targets), start=f.to_shoulder(starts), derivatives=True
+            )
+            return Batch(
+                sel,
+                record,
+                "paper",
+                distance,
+                dmp.t_ - dmp.t_[0],
+                f.to_robot(pos),
+                f.vectors_to_robot(vel),
+                f.vectors_to_robot(acc),
+                None,
+                None,
+            )
+        rpy_dmp: RhythmicDMP = idx.dmp("rpy-paper", record)
+        grid = rpy_dmp.t_
+        n = len(targets)
+        if family == "hammering":
+            variant = "position-paper"
+            pdmp: RhythmicDMP = idx.dmp(variant, record)
+            grid = pdmp.t_
+            key_h = idx.cloud.keys()[record]
+            anchors = f.to_shoulder(targets) + (pdmp.anchor_ - key_h)  # strikes lie below g
+            pos, vel, acc = pdmp.rollout(
+                grid, anchor=anchors, start=f.to_shoulder(starts), derivatives=True
+            )
+            position = f.to_robot(pos)
+            velocity, acceleration = f.vectors_to_robot(vel), f.vectors_to_robot(acc)
+        else:
+            variant = "rpy-paper"
+            position = np.broadcast_to(targets[:, None, :], (n, len(grid), 3)).copy()
+            velocity = np.zeros_like(position)
+            acceleration = np.zeros_like(position)
+        rpy_h = rpy_dmp.rollout(grid)
+        quat = qmul(f.rotation_quat_wxyz(), rpy_to_quat(rpy_h))
+        rpy = quat_to_rpy(quat)
+        return Batch(
+            sel,
+            record,
+            variant,
+            distance,
+            grid - grid[0],
+            position,
+            velocity,
+            acceleration,
+            np.broadcast_to(quat, (n, *quat.shape)),
+            np.broadcast_to(rpy, (n, *rpy.shape)),
+        )
+
+
+@dataclass
+class Batch:
+    """Plans of several targets that selected the same record.
+
+    Attributes
+    ----------
+    indices : ndarray of int, shape (m,)
+        Positions of these targets in the query.
+    record : int
+        Index of the record in its point cloud.
+    variant : str
+        The record's DMP variant used.
+    distance : ndarray, shape (m,)
+        Key distances, metres.
+    t : ndarray, shape (n_steps,)
+    position, velocity, acceleration : ndarray, shape (m, n_steps, 3)
+    quaternion : ndarray, shape (m, n_steps, 4) or None
+    rpy : ndarray, shape (m, n_steps, 3) or None
+    shape_deviation : ndarray, shape (m,) or None
+        Method ``dmpbank``, discrete: RMS distance (m) from the record's unconstrained robust
+        plan.
+    scale : ndarray, shape (m, 3) or (m,) or None
+        Method ``dmpbank``: the forcing gain per robot axis (discrete) or the amplitude
+        (hammering) that kept the plan inside the workspace (1 = unchanged).
+    """
+
+    indices: NDArray[np.intp]
+    record: int
+    variant: str
+    distance: FloatArray
+    t: FloatArray
+    position: FloatArray
+    velocity: FloatArray
+    acceleration: FloatArray
+    quaternion: FloatArray | None
+    rpy: FloatArray | None
+    shape_deviation: FloatArray | None = None
+    scale: FloatArray | None = None
+
+
+@dataclass
+class BatchResult:
+    """Groups of plans, and the targets a method refused (index -> reason)."""
+
+    groups: list[Batch]
+    refused: dict[int, str]
+
+
+@lru_cache(maxsize=4)
+def _cached_planner(path: str, mtime_ns: int) -> Planner:
+    from dmpbank.dataset import load_dataset
+
+    return Planner(load_dataset(path))
+
+
+def plan(
+    task: str,
+    subtask: str,
+    target: Any,
+    start: Any = None,
+    dataset: Any = None,
+    method: str = "dmpbank",
+) -> Plan:
+    """Plan a sub-task to a target with a dataset (the bundled one by default).
+
+    Parameters
+    ----------
+    task, subtask : str
+        Ids, e.g. ``"handling-goods", "moving"``.
+    target : array_like, shape (3,)
+        Robot frame, metres.
+    start : array_like, shape (3,), optional
+        Robot frame; the paper's p0 = (-0.5, 0.2, 0.15) m by default.
+    dataset : str, Path, Dataset or Planner, optional
+        The bundled ``default.h5`` by default. A path is loaded once and kept warm (the planner
+        for the last few paths is cached, keyed by path and modification time).
+    method : {"dmpbank", "paper"}
+        ``dmpbank`` (default): robust formulation, never leaves the workspace (see
+        ``docs/method.md``); ``paper``: the paper's planner.
+
+    Returns
+    -------
+    Plan
+    """
+    if isinstance(dataset, Planner):
+        planner = dataset
+    elif dataset is None or isinstance(dataset, (str, Path)):
+        path = Path(dataset) if dataset is not None else default_dataset_path()
+        if not path.is_file():
+            raise InputError(
+                f"no dataset at {path}; build one with `dmpbank build` or `make dataset`"
+            )
+        planner = _cached_planner(str(path.resolve()), path.stat().st_mtime_ns)
+    else:
+        planner = Planner(dataset)
+    return planner.plan(task, subtask, target, start=start, method=method)
