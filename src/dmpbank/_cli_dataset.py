@@ -8,8 +8,6 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from dmpbank.errors import InputError
-
 __all__ = ["register"]
 
 
@@ -42,12 +40,9 @@ def register(subparsers: Any) -> None:
 
 
 def _dataset_path(given: str | None) -> Path:
-    from dmpbank.dataset import default_dataset_path
+    from dmpbank.dataset import dataset_path
 
-    path = default_dataset_path() if given is None else Path(given)
-    if not path.exists():
-        raise InputError(f"no dataset at {path}; build one with `dmpbank build` or `make dataset`")
-    return path
+    return dataset_path(given)
 
 
 def _info(args: argparse.Namespace) -> int:

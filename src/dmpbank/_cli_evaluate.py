@@ -13,12 +13,9 @@ from dmpbank.errors import InputError
 
 
 def _load(path: str | None) -> Any:
-    from dmpbank.dataset import default_dataset_path, load_dataset
+    from dmpbank.dataset import dataset_path, load_dataset
 
-    p = Path(path) if path else default_dataset_path()
-    if not p.is_file():
-        raise InputError(f"no dataset at {p}; build one with `dmpbank build` or `make dataset`")
-    return load_dataset(p)
+    return load_dataset(dataset_path(path))
 
 
 def _loo_text(rows: list[dict[str, Any]]) -> str:

@@ -20,7 +20,6 @@ __all__ = ["main"]
 def _build_parser() -> argparse.ArgumentParser:
     from dmpbank import (
         _cli_dataset,
-        _cli_demo,
         _cli_evaluate,
         _cli_plan,
         _cli_residuals,
@@ -35,7 +34,6 @@ def _build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for module in (
-        _cli_demo,
         _cli_synthesize,
         _cli_residuals,
         _cli_plan,

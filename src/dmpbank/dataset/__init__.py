@@ -10,6 +10,7 @@ from dmpbank.dataset._build import BuildReport, build_dataset
 from dmpbank.dataset._hdf5 import (
     Dataset,
     dataset_info,
+    dataset_path,
     default_dataset_path,
     load_dataset,
     write_dataset,
@@ -36,6 +37,7 @@ __all__ = [
     "VerifyReport",
     "build_dataset",
     "dataset_info",
+    "dataset_path",
     "default_dataset_path",
     "load_dataset",
     "variant_family",

@@ -83,6 +83,14 @@ def default_dataset_path() -> Path:
     return Path(str(files("dmpbank") / "data" / "default.h5"))
 
 
+def dataset_path(given: str | os.PathLike[str] | None) -> Path:
+    """``given``, or the bundled dataset; an :class:`InputError` if there is no such file."""
+    path = default_dataset_path() if given is None else Path(given)
+    if not path.is_file():
+        raise InputError(f"no dataset at {path}; build one with `dmpbank build` or `make dataset`")
+    return path
+
+
 # ---------------------------------------------------------------------------------------- values
 def _encode_str(values: NDArray[Any], where: str) -> NDArray[np.bytes_]:
     """str array -> fixed-length UTF-8 bytes (at least one byte wide)."""

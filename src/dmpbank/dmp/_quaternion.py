@@ -139,8 +139,9 @@ def _integrate(
 
 
 #: Largest |lambda h| of an RK4 step (lambda = -sqrt(alpha_z beta_z), the spring's rate):
-#: well inside RK4's stability limit (2.78) and accurate to ~1e-5 rad.
-MAX_STEP_RATE = 0.5
+#: inside RK4's stability limit (2.78); on the bundled hammering and screwing limit cycles the
+#: result is within 4e-4 rad of one integrated with steps ten times smaller.
+MAX_STEP_RATE = 1.0
 
 
 def _substeps(requested: int, grid: FloatArray, tau: float, alpha_z: float, beta_z: float) -> int:

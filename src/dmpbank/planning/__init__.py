@@ -1,14 +1,15 @@
 """Planning: task + target (+ start) -> Cartesian reference in the robot frame."""
 
 from dmpbank.planning._frame import FrameMap, default_frame_map
-from dmpbank.planning._plan import METHODS, Plan, Planner, default_dataset_path, plan
+from dmpbank.planning._plan import METHODS, Batch, BatchResult, Plan, Planner, plan
 
 __all__ = [
     "METHODS",
+    "Batch",
+    "BatchResult",
     "FrameMap",
     "Plan",
     "Planner",
-    "default_dataset_path",
     "default_frame_map",
     "plan",
 ]

@@ -10,7 +10,6 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -26,7 +25,7 @@ from dmpbank.planning._frame import FrameMap, default_frame_map
 from dmpbank.rotations import qmul, quat_to_rpy, rpy_to_quat
 from dmpbank.tasks import check_ids
 
-__all__ = ["METHODS", "Batch", "BatchResult", "Plan", "Planner", "default_dataset_path", "plan"]
+__all__ = ["METHODS", "Batch", "BatchResult", "Plan", "Planner", "plan"]
 
 FloatArray = NDArray[np.float64]
 
@@ -75,11 +74,6 @@ class Plan:
     distance: float
     joints: FloatArray | None = None
     joint_names: list[str] | None = field(default=None)
-
-
-def default_dataset_path() -> Path:
-    """Path of the bundled dataset ``dmpbank/data/default.h5``."""
-    return Path(str(resources.files("dmpbank") / "data" / "default.h5"))
 
 
 def _point(value: Any, name: str) -> FloatArray:
@@ -426,11 +420,9 @@ def plan(
     if isinstance(dataset, Planner):
         planner = dataset
     elif dataset is None or isinstance(dataset, (str, Path)):
-        path = Path(dataset) if dataset is not None else default_dataset_path()
-        if not path.is_file():
-            raise InputError(
-                f"no dataset at {path}; build one with `dmpbank build` or `make dataset`"
-            )
+        from dmpbank.dataset import dataset_path
+
+        path = dataset_path(dataset)
         planner = _cached_planner(str(path.resolve()), path.stat().st_mtime_ns)
     else:
         planner = Planner(dataset)
