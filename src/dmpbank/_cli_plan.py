@@ -112,5 +112,7 @@ def register(sub: Any) -> None:
     )
     p.add_argument("--dataset", metavar="P", help="default: the bundled dataset")
     p.add_argument("--method", default="dmpbank", help="dmpbank (default) or paper")
-    p.add_argument("-o", "--output", metavar="FILE", help=".csv or .json; a summary if omitted")
+    p.add_argument(
+        "-o", "--output", metavar="FILE", help=".csv, .json or .yaml; a summary if omitted"
+    )
     p.set_defaults(handler=_plan)

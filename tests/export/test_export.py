@@ -1,0 +1,72 @@
+"""Plan exports read back with a YAML parser, against the ROS message field names."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from dmpbank.export import plan_to_ros, write_plan
+from dmpbank.planning import Plan
+
+
+def _plan(with_joints: bool, with_orientation: bool) -> Plan:
+    t = np.arange(5) / 60.0
+    pos = np.stack([t, 2 * t, 3 * t], axis=1)
+    quat = np.tile([0.0, 0.0, 0.0, 1.0], (5, 1)) if with_orientation else None
+    plan = Plan(
+        "hammering",
+        "hammering",
+        "dmpbank",
+        t,
+        pos,
+        pos * 0,
+        pos * 0,
+        quat,
+        None if quat is None else np.zeros((5, 3)),
+        {"index": 0},
+        0.0,
+    )
+    if with_joints:
+        plan.joints = np.stack([np.sin(t), np.cos(t)], axis=1)
+        plan.joint_names = ["j1", "j2"]
+    return plan
+
+
+def test_yaml_has_the_ros_layouts(tmp_path: Path) -> None:
+    out = write_plan(_plan(True, True), tmp_path / "p.yaml")
+    doc = yaml.safe_load(out.read_text())
+    assert set(doc) == {"path", "joint_trajectory"}
+    path = doc["path"]
+    assert path["header"]["frame_id"] == "world" and len(path["poses"]) == 5
+    pose = path["poses"][3]
+    assert set(pose) == {"header", "pose"} and set(pose["header"]) == {"stamp", "frame_id"}
+    assert set(pose["pose"]) == {"position", "orientation"}
+    assert set(pose["pose"]["orientation"]) == {"x", "y", "z", "w"}
+    assert pose["pose"]["orientation"]["z"] == 1.0  # (w, x, y, z) = (0, 0, 0, 1) in wxyz order
+    np.testing.assert_allclose([pose["pose"]["position"][k] for k in "xyz"], [0.05, 0.1, 0.15])
+    jt = doc["joint_trajectory"]
+    assert jt["joint_names"] == ["j1", "j2"]
+    point = jt["points"][4]
+    assert set(point) == {"positions", "velocities", "accelerations", "time_from_start"}
+    assert point["time_from_start"] == {"sec": 0, "nanosec": 66666667}
+    assert len(point["positions"]) == len(point["velocities"]) == 2
+
+
+def test_position_only_plan_has_identity_orientation_and_no_joint_trajectory() -> None:
+    doc = plan_to_ros(_plan(False, False))
+    assert "joint_trajectory" not in doc
+    assert doc["path"]["poses"][0]["pose"]["orientation"] == {
+        "x": 0.0,
+        "y": 0.0,
+        "z": 0.0,
+        "w": 1.0,
+    }
+
+
+def test_csv_with_joints_has_velocity_columns(tmp_path: Path) -> None:
+    out = write_plan(_plan(True, True), tmp_path / "p.csv")
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[-4:] == ["j1", "j2", "j1_vel", "j2_vel"]
+    assert header[10:17] == ["qw", "qx", "qy", "qz", "roll", "pitch", "yaw"]
