@@ -88,10 +88,12 @@ def test_info_table(good_file: Path, capsys: pytest.CaptureFixture[str]) -> None
 def test_info_without_a_dataset(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    import dmpbank.dataset
+    import dmpbank.dataset._hdf5
 
     assert default_dataset_path().parts[-2:] == ("data", "default.h5")
-    monkeypatch.setattr(dmpbank.dataset, "default_dataset_path", lambda: tmp_path / "default.h5")
+    monkeypatch.setattr(
+        dmpbank.dataset._hdf5, "default_dataset_path", lambda: tmp_path / "default.h5"
+    )
     assert main(["info"]) == 2
     err = capsys.readouterr().err
     assert f"no dataset at {tmp_path / 'default.h5'}" in err
@@ -106,3 +108,15 @@ def test_info_on_a_damaged_file_exits_2(
     assert main(["info", str(path), "--json"]) == 2
     captured = capsys.readouterr()
     assert captured.out == "" and "damaged or invalid dataset" in captured.err
+
+
+def test_the_bundled_dataset_verifies_and_describes_itself(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert main(["verify", str(default_dataset_path())]) == 0
+    capsys.readouterr()
+    assert main(["info", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["provenance"]["protocol_seed"] == 0
+    assert len(info["subtasks"]) == 13
+    assert all(s["n_records"] >= 100 for s in info["subtasks"])

@@ -8,16 +8,15 @@ from typing import Any, Literal, overload
 import numpy as np
 from numpy.typing import NDArray
 
+from dmpbank.dmp._base import Primitive
 from dmpbank.dmp._basis import GaussianBasis, check_conditioning
 from dmpbank.dmp._learn import fit_weights
-from dmpbank.dmp._params import resolve_meta
 from dmpbank.dmp._scaling import classic_factors, robust_maps
 from dmpbank.dmp._system import GridResponse, assemble, demo_derivatives, grid_response
 from dmpbank.dmp._validate import (
     as_demos,
     as_points,
     as_time,
-    check_choice,
     check_fitted,
     check_positive,
 )
@@ -33,13 +32,7 @@ class DegenerateDemoWarning(UserWarning):
     """A demonstration cannot be represented as the chosen formulation asks (e.g. g = y0)."""
 
 
-def _check_count(value: int, name: str) -> int:
-    if int(value) != value or value < 1:
-        raise InputError(f"{name} must be a positive integer, got {value!r}")
-    return int(value)
-
-
-class DiscreteDMP:
+class DiscreteDMP(Primitive):
     """A point-to-point movement primitive.
 
     Transformation system (paper Eq. 1, Ijspeert et al. 2013 form), in time ``t`` with
@@ -108,6 +101,35 @@ class DiscreteDMP:
         Condition number of the regression matrix.
     """
 
+    META = (
+        "n_basis",
+        "formulation",
+        "learner",
+        "alpha_z",
+        "beta_z",
+        "alpha_x",
+        "sigma",
+        "centres",
+        "width_domain",
+        "regularization",
+        "vertical_axis",
+        "closed_tol",
+        "oversample",
+        "substeps",
+    )
+    formulation: str
+    learner: str
+    alpha_z: float
+    beta_z: float
+    alpha_x: float
+    centres: str
+    width_domain: str
+    regularization: float
+    vertical_axis: int | None
+    closed_tol: float
+    oversample: int
+    substeps: int
+
     def __init__(
         self,
         n_basis: int = 50,
@@ -127,43 +149,23 @@ class DiscreteDMP:
         oversample: int = 4,
         substeps: int = 4,
     ) -> None:
-        if int(n_basis) != n_basis or n_basis < 2:
-            raise InputError(f"n_basis must be an integer >= 2, got {n_basis!r}")
-        meta = resolve_meta(
+        self._setup(
+            n_basis,
             preset,
-            {
-                "formulation": formulation,
-                "learner": learner,
-                "alpha_z": alpha_z,
-                "beta_z": beta_z,
-                "alpha_x": alpha_x,
-                "sigma": sigma,
-                "centres": centres,
-                "width_domain": width_domain,
-            },
+            formulation=formulation,
+            learner=learner,
+            alpha_z=alpha_z,
+            beta_z=beta_z,
+            alpha_x=alpha_x,
+            sigma=sigma,
+            centres=centres,
+            width_domain=width_domain,
+            regularization=regularization,
+            vertical_axis=vertical_axis,
+            closed_tol=closed_tol,
+            oversample=oversample,
+            substeps=substeps,
         )
-        self.n_basis = int(n_basis)
-        self.preset = preset
-        self.formulation: str = check_choice(
-            meta["formulation"], "formulation", ("robust", "classic")
-        )
-        self.learner: str = check_choice(meta["learner"], "learner", ("ridge", "lwr"))
-        self.alpha_z = check_positive(meta["alpha_z"], "alpha_z")
-        self.beta_z = check_positive(meta["beta_z"], "beta_z")
-        self.alpha_x = check_positive(meta["alpha_x"], "alpha_x")
-        default_sigma = 0.0128 * 49.0 / (self.n_basis - 1)
-        self.sigma = check_positive(
-            meta["sigma"] if meta["sigma"] is not None else default_sigma, "sigma"
-        )
-        self.centres: str = check_choice(meta["centres"], "centres", ("time", "phase"))
-        self.width_domain: str = check_choice(
-            meta["width_domain"], "width_domain", ("time", "phase")
-        )
-        self.regularization = float(regularization)
-        self.vertical_axis = vertical_axis
-        self.closed_tol = float(closed_tol)
-        self.oversample = _check_count(oversample, "oversample")
-        self.substeps = _check_count(substeps, "substeps")
         self.weights_: FloatArray | None = None
         self._cache: dict[bytes, GridResponse] = {}
 
@@ -190,25 +192,6 @@ class DiscreteDMP:
         check_fitted(self)
         assert self.weights_ is not None
         return int(self.weights_.shape[1])
-
-    def meta_parameters(self) -> dict[str, Any]:
-        """All meta-parameters as plain values."""
-        return {
-            "n_basis": self.n_basis,
-            "formulation": self.formulation,
-            "learner": self.learner,
-            "alpha_z": self.alpha_z,
-            "beta_z": self.beta_z,
-            "alpha_x": self.alpha_x,
-            "sigma": self.sigma,
-            "centres": self.centres,
-            "width_domain": self.width_domain,
-            "regularization": self.regularization,
-            "vertical_axis": -1 if self.vertical_axis is None else int(self.vertical_axis),
-            "closed_tol": self.closed_tol,
-            "oversample": self.oversample,
-            "substeps": self.substeps,
-        }
 
     # ------------------------------------------------------------------ learning
     def fit(self, t: Any, y: Any) -> DiscreteDMP:
@@ -424,23 +407,7 @@ class DiscreteDMP:
         try:
             if str(arrays.get("kind", "discrete")) != "discrete":
                 raise InputError(f"not a discrete DMP record (kind={arrays['kind']!r})")
-            va = int(arrays["vertical_axis"])
-            dmp = cls(
-                int(arrays["n_basis"]),
-                formulation=str(arrays["formulation"]),  # type: ignore[arg-type]
-                learner=str(arrays["learner"]),  # type: ignore[arg-type]
-                alpha_z=float(arrays["alpha_z"]),
-                beta_z=float(arrays["beta_z"]),
-                alpha_x=float(arrays["alpha_x"]),
-                sigma=float(arrays["sigma"]),
-                centres=str(arrays["centres"]),  # type: ignore[arg-type]
-                width_domain=str(arrays["width_domain"]),  # type: ignore[arg-type]
-                regularization=float(arrays["regularization"]),
-                vertical_axis=None if va < 0 else va,
-                closed_tol=float(arrays["closed_tol"]),
-                oversample=int(arrays.get("oversample", 4)),
-                substeps=int(arrays.get("substeps", 4)),
-            )
+            dmp = cls(**cls._meta_from_arrays(arrays))
             weights = np.asarray(arrays["weights"], dtype=float)
             if weights.ndim != 2 or weights.shape[0] != dmp.n_basis:
                 raise InputError(f"weights have shape {weights.shape}, expected ({dmp.n_basis}, n)")

@@ -22,13 +22,13 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.interpolate import make_interp_spline
 
+from dmpbank.dmp._base import RHYTHMIC_META, Primitive
+from dmpbank.dmp._base import check_count as _check_count
 from dmpbank.dmp._basis import GaussianBasis, VonMisesBasis, check_conditioning
-from dmpbank.dmp._discrete import _check_count
 from dmpbank.dmp._learn import fit_weights
-from dmpbank.dmp._params import resolve_meta
 from dmpbank.dmp._scaling import classic_factors, robust_maps
 from dmpbank.dmp._system import refine
-from dmpbank.dmp._validate import as_time, check_choice, check_fitted, check_positive
+from dmpbank.dmp._validate import as_time, check_fitted, check_positive
 from dmpbank.errors import InputError
 from dmpbank.rotations import continuous, qconj, qlog, qmean, qmul
 
@@ -179,7 +179,7 @@ def _finish(
     return q_o, omega, domega
 
 
-class QuaternionDMP:
+class QuaternionDMP(Primitive):
     """Discrete DMP of a unit-quaternion orientation (world-frame angular quantities).
 
     Parameters are those of :class:`~dmpbank.dmp.DiscreteDMP` (without ``vertical_axis``). The
@@ -199,6 +199,27 @@ class QuaternionDMP:
         Angle (radians) between the reproduction's last sample and the goal.
     """
 
+    META = (
+        "n_basis",
+        "formulation",
+        "learner",
+        "alpha_z",
+        "beta_z",
+        "alpha_x",
+        "sigma",
+        "regularization",
+        "oversample",
+        "substeps",
+    )
+    formulation: str
+    learner: str
+    alpha_z: float
+    beta_z: float
+    alpha_x: float
+    regularization: float
+    oversample: int
+    substeps: int
+
     def __init__(
         self,
         n_basis: int = 50,
@@ -214,53 +235,25 @@ class QuaternionDMP:
         oversample: int = 4,
         substeps: int = 2,
     ) -> None:
-        if int(n_basis) != n_basis or n_basis < 2:
-            raise InputError(f"n_basis must be an integer >= 2, got {n_basis!r}")
-        meta = resolve_meta(
+        self._setup(
+            n_basis,
             preset,
-            {
-                "formulation": formulation,
-                "learner": learner,
-                "alpha_z": alpha_z,
-                "beta_z": beta_z,
-                "alpha_x": alpha_x,
-                "sigma": sigma,
-            },
+            formulation=formulation,
+            learner=learner,
+            alpha_z=alpha_z,
+            beta_z=beta_z,
+            alpha_x=alpha_x,
+            sigma=sigma,
+            regularization=regularization,
+            oversample=oversample,
+            substeps=substeps,
         )
-        self.n_basis = int(n_basis)
-        self.formulation: str = check_choice(
-            meta["formulation"], "formulation", ("robust", "classic")
-        )
-        self.learner: str = check_choice(meta["learner"], "learner", ("ridge", "lwr"))
-        self.alpha_z = check_positive(meta["alpha_z"], "alpha_z")
-        self.beta_z = check_positive(meta["beta_z"], "beta_z")
-        self.alpha_x = check_positive(meta["alpha_x"], "alpha_x")
-        sig = meta["sigma"] if meta["sigma"] is not None else 0.0128 * 49.0 / (self.n_basis - 1)
-        self.sigma = check_positive(sig, "sigma")
-        self.regularization = float(regularization)
-        self.oversample = _check_count(oversample, "oversample")
-        self.substeps = _check_count(substeps, "substeps")
         self.weights_: FloatArray | None = None
 
     @property
     def basis(self) -> GaussianBasis:
         """Kernels, centred and sized in normalised time."""
         return GaussianBasis(self.n_basis, self.sigma, self.alpha_x)
-
-    def meta_parameters(self) -> dict[str, Any]:
-        """All meta-parameters as plain values."""
-        return {
-            "n_basis": self.n_basis,
-            "formulation": self.formulation,
-            "learner": self.learner,
-            "alpha_z": self.alpha_z,
-            "beta_z": self.beta_z,
-            "alpha_x": self.alpha_x,
-            "sigma": self.sigma,
-            "regularization": self.regularization,
-            "oversample": self.oversample,
-            "substeps": self.substeps,
-        }
 
     def fit(self, t: Any, q: Any) -> QuaternionDMP:
         """Learn from one or several orientation demonstrations.
@@ -398,18 +391,7 @@ class QuaternionDMP:
     def from_arrays(cls, arrays: dict[str, Any]) -> QuaternionDMP:
         """Rebuild from :meth:`to_arrays` output."""
         try:
-            dmp = cls(
-                int(arrays["n_basis"]),
-                formulation=str(arrays["formulation"]),  # type: ignore[arg-type]
-                learner=str(arrays["learner"]),  # type: ignore[arg-type]
-                alpha_z=float(arrays["alpha_z"]),
-                beta_z=float(arrays["beta_z"]),
-                alpha_x=float(arrays["alpha_x"]),
-                sigma=float(arrays["sigma"]),
-                regularization=float(arrays["regularization"]),
-                oversample=int(arrays["oversample"]),
-                substeps=int(arrays["substeps"]),
-            )
+            dmp = cls(**cls._meta_from_arrays(arrays))
             dmp.weights_ = np.asarray(arrays["weights"], dtype=float).reshape(dmp.n_basis, 3)
             dmp.start_ = _as_quats(arrays["start"], "start").reshape(4)
             dmp.goal_ = _as_quats(arrays["goal"], "goal").reshape(4)
@@ -425,7 +407,7 @@ class QuaternionDMP:
         return dmp
 
 
-class RhythmicQuaternionDMP:
+class RhythmicQuaternionDMP(Primitive):
     """Periodic DMP of a unit-quaternion orientation (screwing, the wrist's roll in hammering).
 
     ``tau = period / (2 pi)``, von Mises kernels as :class:`~dmpbank.dmp.RhythmicDMP`; the anchor
@@ -443,6 +425,18 @@ class RhythmicQuaternionDMP:
         RMS angle (radians) between the demonstration and the rollout on the limit cycle.
     """
 
+    META = RHYTHMIC_META
+    MIN_BASIS = 3
+    RHYTHMIC = True
+    WIDTH_DOMAINS = ("period", "radians")
+    learner: str
+    alpha_z: float
+    beta_z: float
+    width_domain: str
+    regularization: float
+    oversample: int
+    substeps: int
+
     def __init__(
         self,
         n_basis: int = 50,
@@ -457,41 +451,24 @@ class RhythmicQuaternionDMP:
         oversample: int = 4,
         substeps: int = 1,
     ) -> None:
-        if int(n_basis) != n_basis or n_basis < 3:
-            raise InputError(f"n_basis must be an integer >= 3, got {n_basis!r}")
-        meta = resolve_meta(
-            preset, {"learner": learner, "alpha_z": alpha_z, "beta_z": beta_z, "sigma": sigma}
+        self._setup(
+            n_basis,
+            preset,
+            learner=learner,
+            alpha_z=alpha_z,
+            beta_z=beta_z,
+            sigma=sigma,
+            width_domain=width_domain,
+            regularization=regularization,
+            oversample=oversample,
+            substeps=substeps,
         )
-        self.n_basis = int(n_basis)
-        self.learner: str = check_choice(meta["learner"], "learner", ("ridge", "lwr"))
-        self.alpha_z = check_positive(meta["alpha_z"], "alpha_z")
-        self.beta_z = check_positive(meta["beta_z"], "beta_z")
-        sig = meta["sigma"] if meta["sigma"] is not None else 0.0128 * 50.0 / self.n_basis
-        self.sigma = check_positive(sig, "sigma")
-        self.width_domain: str = check_choice(width_domain, "width_domain", ("period", "radians"))
-        self.regularization = float(regularization)
-        self.oversample = _check_count(oversample, "oversample")
-        self.substeps = _check_count(substeps, "substeps")
         self.weights_: FloatArray | None = None
 
     @property
     def basis(self) -> VonMisesBasis:
         """The von Mises kernels."""
         return VonMisesBasis(self.n_basis, self.sigma, self.width_domain)  # type: ignore[arg-type]
-
-    def meta_parameters(self) -> dict[str, Any]:
-        """All meta-parameters as plain values."""
-        return {
-            "n_basis": self.n_basis,
-            "learner": self.learner,
-            "alpha_z": self.alpha_z,
-            "beta_z": self.beta_z,
-            "sigma": self.sigma,
-            "width_domain": self.width_domain,
-            "regularization": self.regularization,
-            "oversample": self.oversample,
-            "substeps": self.substeps,
-        }
 
     def fit(self, t: Any, q: Any, period_s: float | None = None) -> RhythmicQuaternionDMP:
         """Learn from one or several periodic orientation demonstrations.
@@ -655,17 +632,7 @@ class RhythmicQuaternionDMP:
     def from_arrays(cls, arrays: dict[str, Any]) -> RhythmicQuaternionDMP:
         """Rebuild from :meth:`to_arrays` output."""
         try:
-            dmp = cls(
-                int(arrays["n_basis"]),
-                learner=str(arrays["learner"]),  # type: ignore[arg-type]
-                alpha_z=float(arrays["alpha_z"]),
-                beta_z=float(arrays["beta_z"]),
-                sigma=float(arrays["sigma"]),
-                width_domain=str(arrays["width_domain"]),  # type: ignore[arg-type]
-                regularization=float(arrays["regularization"]),
-                oversample=int(arrays["oversample"]),
-                substeps=int(arrays["substeps"]),
-            )
+            dmp = cls(**cls._meta_from_arrays(arrays))
             dmp.weights_ = np.asarray(arrays["weights"], dtype=float).reshape(dmp.n_basis, 3)
             dmp.anchor_ = _as_quats(arrays["anchor"], "anchor").reshape(4)
             dmp.start_ = _as_quats(arrays["start"], "start").reshape(4)

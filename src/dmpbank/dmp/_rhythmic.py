@@ -8,16 +8,14 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import minimize_scalar
 
+from dmpbank.dmp._base import RHYTHMIC_META, Primitive
 from dmpbank.dmp._basis import VonMisesBasis, check_conditioning
-from dmpbank.dmp._discrete import _check_count
 from dmpbank.dmp._learn import fit_weights
-from dmpbank.dmp._params import resolve_meta
 from dmpbank.dmp._system import GridResponse, assemble, demo_derivatives, grid_response
 from dmpbank.dmp._validate import (
     as_demos,
     as_points,
     as_time,
-    check_choice,
     check_fitted,
     check_positive,
 )
@@ -106,7 +104,7 @@ def estimate_period(t: Any, y: Any, *, min_periods: float = 1.5, n_harmonics: in
     return float(res.x)
 
 
-class RhythmicDMP:
+class RhythmicDMP(Primitive):
     """A periodic movement primitive (paper Eq. 1, 4, 5).
 
     ``tau * dz/dt = alpha_z * (beta_z * (g - y) - z) + f(phi)``, ``tau * dy/dt = z``,
@@ -153,6 +151,18 @@ class RhythmicDMP:
         RMS distance between the demonstration and the rollout on the limit cycle (same phase).
     """
 
+    META = RHYTHMIC_META
+    MIN_BASIS = 3
+    RHYTHMIC = True
+    WIDTH_DOMAINS = ("period", "radians")
+    learner: str
+    alpha_z: float
+    beta_z: float
+    width_domain: str
+    regularization: float
+    oversample: int
+    substeps: int
+
     def __init__(
         self,
         n_basis: int = 50,
@@ -167,24 +177,18 @@ class RhythmicDMP:
         oversample: int = 4,
         substeps: int = 8,
     ) -> None:
-        if int(n_basis) != n_basis or n_basis < 3:
-            raise InputError(f"n_basis must be an integer >= 3, got {n_basis!r}")
-        meta = resolve_meta(
-            preset, {"learner": learner, "alpha_z": alpha_z, "beta_z": beta_z, "sigma": sigma}
+        self._setup(
+            n_basis,
+            preset,
+            learner=learner,
+            alpha_z=alpha_z,
+            beta_z=beta_z,
+            sigma=sigma,
+            width_domain=width_domain,
+            regularization=regularization,
+            oversample=oversample,
+            substeps=substeps,
         )
-        self.n_basis = int(n_basis)
-        self.preset = preset
-        self.learner: str = check_choice(meta["learner"], "learner", ("ridge", "lwr"))
-        self.alpha_z = check_positive(meta["alpha_z"], "alpha_z")
-        self.beta_z = check_positive(meta["beta_z"], "beta_z")
-        default_sigma = 0.0128 * 50.0 / self.n_basis
-        self.sigma = check_positive(
-            meta["sigma"] if meta["sigma"] is not None else default_sigma, "sigma"
-        )
-        self.width_domain: str = check_choice(width_domain, "width_domain", ("period", "radians"))
-        self.regularization = float(regularization)
-        self.oversample = _check_count(oversample, "oversample")
-        self.substeps = _check_count(substeps, "substeps")
         self.weights_: FloatArray | None = None
         self._cache: dict[tuple[bytes, bool], GridResponse] = {}
 
@@ -199,20 +203,6 @@ class RhythmicDMP:
         check_fitted(self)
         assert self.weights_ is not None
         return int(self.weights_.shape[1])
-
-    def meta_parameters(self) -> dict[str, Any]:
-        """All meta-parameters as plain values."""
-        return {
-            "n_basis": self.n_basis,
-            "learner": self.learner,
-            "alpha_z": self.alpha_z,
-            "beta_z": self.beta_z,
-            "sigma": self.sigma,
-            "width_domain": self.width_domain,
-            "regularization": self.regularization,
-            "oversample": self.oversample,
-            "substeps": self.substeps,
-        }
 
     def fit(self, t: Any, y: Any, period_s: float | None = None) -> RhythmicDMP:
         """Learn the weights from one or several periodic demonstrations.
@@ -422,17 +412,7 @@ class RhythmicDMP:
         try:
             if str(arrays.get("kind", "rhythmic")) != "rhythmic":
                 raise InputError(f"not a rhythmic DMP record (kind={arrays['kind']!r})")
-            dmp = cls(
-                int(arrays["n_basis"]),
-                learner=str(arrays["learner"]),  # type: ignore[arg-type]
-                alpha_z=float(arrays["alpha_z"]),
-                beta_z=float(arrays["beta_z"]),
-                sigma=float(arrays["sigma"]),
-                width_domain=str(arrays["width_domain"]),  # type: ignore[arg-type]
-                regularization=float(arrays["regularization"]),
-                oversample=int(arrays.get("oversample", 4)),
-                substeps=int(arrays.get("substeps", 8)),
-            )
+            dmp = cls(**cls._meta_from_arrays(arrays))
             weights = np.asarray(arrays["weights"], dtype=float)
             if weights.ndim != 2 or weights.shape[0] != dmp.n_basis:
                 raise InputError(f"weights have shape {weights.shape}, expected ({dmp.n_basis}, n)")

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from dmpbank.errors import InputError
+from dmpbank.manifest import MANIFEST_COLUMNS, MANIFEST_NAME
 from dmpbank.mocap._filter import lowpass
 from dmpbank.mocap._gaps import Gap, TrialRejected, fill_gaps
 from dmpbank.mocap._markermap import resolve_labels
@@ -22,17 +23,6 @@ from dmpbank.tasks import check_ids
 
 __all__ = ["MANIFEST_COLUMNS", "ManifestRow", "load_trial", "prepare_recording", "read_manifest"]
 
-MANIFEST_COLUMNS: tuple[str, ...] = (
-    "file",
-    "subject",
-    "sex",
-    "task",
-    "target_id",
-    "target_x",
-    "target_y",
-    "target_z",
-    "repetition",
-)
 
 
 @dataclass(frozen=True)
@@ -72,7 +62,7 @@ def read_manifest(demos_dir: str | os.PathLike[str]) -> list[ManifestRow]:
         message names the line).
     """
     demos = Path(demos_dir)
-    manifest = demos / "manifest.csv"
+    manifest = demos / MANIFEST_NAME
     if not demos.is_dir():
         raise InputError(f"{demos}: no such demos folder")
     if not manifest.is_file():

@@ -14,6 +14,7 @@ import numpy as np
 from tqdm import tqdm
 
 from dmpbank.errors import InputError
+from dmpbank.manifest import MANIFEST_COLUMNS, MANIFEST_NAME
 from dmpbank.markers import BODY_ROLES, TOOL_ROLES
 from dmpbank.protocol._c3d import write_c3d
 from dmpbank.protocol._kinematics import Trial, simulate_trial
@@ -30,19 +31,6 @@ __all__ = [
     "uses_integer_storage",
 ]
 
-#: Columns of ``manifest.csv``, in order (INTERFACES.md, "Recordings on disk").
-MANIFEST_COLUMNS: tuple[str, ...] = (
-    "file",
-    "subject",
-    "sex",
-    "task",
-    "target_id",
-    "target_x",
-    "target_y",
-    "target_z",
-    "repetition",
-)
-MANIFEST_NAME = "manifest.csv"
 #: Ground-truth sidecar (docs/protocol.md describes its layout).
 TRUTH_NAME = "truth.json"
 TRUTH_VERSION = 1

@@ -1,0 +1,1 @@
+"""Robot kinematics (Pinocchio): bundled URDFs, FK, IK within limits, trajectory IK."""
