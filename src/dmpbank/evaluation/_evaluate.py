@@ -40,7 +40,12 @@ PAPER_TABLE: dict[tuple[str, str], float | None] = {
 
 @dataclass
 class SubtaskResult:
-    """One row of Table I for one method (the JSON ``results`` entries of INTERFACES)."""
+    """One row of Table I for one method (the JSON ``results`` entries of INTERFACES).
+
+    Beyond INTERFACES' keys: ``paper_success_rate`` (the paper's published value),
+    ``n_constrained`` (method dmpbank, discrete: targets whose plan had to be flattened to stay
+    inside) and ``shape_deviation_p90_mm`` (90th percentile of the deviation).
+    """
 
     method: str
     task: str
@@ -53,6 +58,8 @@ class SubtaskResult:
     n_refused: int
     shape_deviation_mm: float | None
     paper_success_rate: float | None
+    n_constrained: int | None = None
+    shape_deviation_p90_mm: float | None = None
     refusals: list[dict[str, Any]] = field(default_factory=list)
 
     def as_json(self) -> dict[str, Any]:
@@ -106,9 +113,12 @@ def evaluate_subtask(
         if g.shape_deviation is not None:
             deviation[sel] = g.shape_deviation
     success = inside & second & emitted
-    dev = None
+    dev = dev_p90 = None
+    n_constrained = None
     if method == "dmpbank" and family == "discrete":
         dev = float(np.nanmedian(deviation) * 1e3)
+        dev_p90 = float(np.nanpercentile(deviation, 90) * 1e3)
+        n_constrained = int(np.sum(deviation > 0))
     refusals = [
         {"target": targets[i].tolist(), "reason": reason}
         for i, reason in sorted(batch.refused.items())
@@ -125,6 +135,8 @@ def evaluate_subtask(
         n_refused=len(batch.refused),
         shape_deviation_mm=dev,
         paper_success_rate=PAPER_TABLE[(task, subtask)],
+        n_constrained=n_constrained,
+        shape_deviation_p90_mm=dev_p90,
         refusals=refusals,
     )
 

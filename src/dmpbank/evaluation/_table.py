@@ -37,7 +37,7 @@ def table_text(ev: Evaluation) -> str:
     for m in methods:
         head += f" {m:>9s} {'out':>4s} {'miss':>4s} {'ref':>4s}"
     if "dmpbank" in methods:
-        head += f" {'dev mm':>7s}"
+        head += f" {'dev mm':>7s} {'p90':>6s} {'flat':>4s}"
     lines = [f"Table I: success rate (%) on {ev.n_targets} targets", head, "-" * len(head)]
     for task, sub, by in _rows(ev):
         first = next(iter(by.values()))
@@ -49,12 +49,16 @@ def table_text(ev: Evaluation) -> str:
                 f" {r.n_refused:4d}"
             )
         if "dmpbank" in methods:
-            dev = by["dmpbank"].shape_deviation_mm
+            r = by["dmpbank"]
+            dev, p90, flat = r.shape_deviation_mm, r.shape_deviation_p90_mm, r.n_constrained
             line += f" {'-' if dev is None else f'{dev:.2f}':>7s}"
+            line += f" {'-' if p90 is None else f'{p90:.2f}':>6s}"
+            line += f" {'-' if flat is None else str(flat):>4s}"
         lines.append(line)
     lines.append(
         "out: trajectories leaving the workspace; miss: second criterion failed; ref: refused; "
-        "dev: median RMS deviation from the unconstrained robust plan"
+        "dev, p90: median and 90th percentile RMS deviation from the chosen record's "
+        "unconstrained robust plan; flat: plans flattened to stay inside"
     )
     lines.append(
         "time to plan and judge: " + ", ".join(f"{m} {s:.2f} s" for m, s in ev.seconds.items())
@@ -69,7 +73,7 @@ def table_markdown(ev: Evaluation) -> str:
     for m in methods:
         cols += [f"{m} %", f"{m} outside", f"{m} missed", f"{m} refused"]
     if "dmpbank" in methods:
-        cols.append("dmpbank shape dev. (mm)")
+        cols += ["dmpbank shape dev. median (mm)", "p90 (mm)", "flattened"]
     out = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for task, sub, by in _rows(ev):
         first = next(iter(by.values()))
@@ -83,8 +87,10 @@ def table_markdown(ev: Evaluation) -> str:
                 str(r.n_refused),
             ]
         if "dmpbank" in methods:
-            dev = by["dmpbank"].shape_deviation_mm
-            cells.append("-" if dev is None else f"{dev:.2f}")
+            r = by["dmpbank"]
+            for value in (r.shape_deviation_mm, r.shape_deviation_p90_mm):
+                cells.append("-" if value is None else f"{value:.2f}")
+            cells.append("-" if r.n_constrained is None else str(r.n_constrained))
         out.append("| " + " | ".join(cells) + " |")
     out.append("")
     out.append(

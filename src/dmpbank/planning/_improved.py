@@ -1,10 +1,11 @@
 """Method ``dmpbank``: the robust formulation, kept inside the workspace, shape kept.
 
 Discrete sub-tasks
-    The nearest record's *robust* DMP (no per-dimension division, lifts stay lifts) is rolled
-    out; the plan is ``p = p_spring + F`` with ``p_spring`` the zero-forcing response (each axis
-    moves monotonically from start to goal, so it lies in the box whenever they do) and ``F``
-    the forced part, both linear in the weights. Where ``p`` leaves the box, the forced part of
+    The ``k`` nearest records' *robust* DMPs (no per-dimension division, lifts stay lifts) are
+    rolled out and the nearest of those that need the least flattening is used. A plan is
+    ``p = p_spring + F`` with ``p_spring`` the zero-forcing response (each axis moves
+    monotonically from start to goal, so it lies in the box whenever they do) and ``F`` the
+    forced part, both linear in the weights. Where ``p`` leaves the box, the forced part of
     that robot axis alone is scaled by the largest gain ``alpha_d`` in [0, 1] that keeps every
     sample inside (a closed form: the constraints are linear in ``alpha_d``). This is the
     nearest plan inside the box within the family that scales each axis's forcing, it always
@@ -43,7 +44,7 @@ __all__ = ["fit_amplitude_and_shift", "improved_batch", "max_gain"]
 
 FloatArray = NDArray[np.float64]
 
-#: Candidates tried per hammering target.
+#: Candidates tried per target (nearest records by key).
 N_CANDIDATES = 5
 #: Headings about the vertical tried for each candidate, as demonstrated first.
 HEADINGS_RAD: tuple[float, ...] = tuple(
@@ -82,6 +83,37 @@ def _zero(dmp: DiscreteDMP) -> DiscreteDMP:
     return DiscreteDMP.from_arrays(arrays)
 
 
+def _discrete_parts(
+    planner: Planner,
+    idx: _CloudIndex,
+    record: int,
+    targets: FloatArray,
+    starts: FloatArray,
+    derivatives: bool,
+) -> tuple[list[FloatArray], list[FloatArray], FloatArray, FloatArray]:
+    """Spring and forced parts of a record's robust plans (robot frame), gains and deviation."""
+    f = planner.frame
+    dmp: DiscreteDMP = idx.dmp("robust", record)
+    key = ("robust-zero", record)
+    if key not in idx.cache:
+        idx.cache[key] = _zero(dmp)
+    spring: DiscreteDMP = idx.cache[key]
+    goals_h, starts_h = f.to_shoulder(targets), f.to_shoulder(starts)
+    if derivatives:
+        full = list(dmp.rollout(goals_h, start=starts_h, derivatives=True))
+        base = list(spring.rollout(goals_h, start=starts_h, derivatives=True))
+    else:
+        full = [dmp.rollout(goals_h, start=starts_h)]
+        base = [spring.rollout(goals_h, start=starts_h)]
+    base_r = [f.to_robot(base[0])] + [f.vectors_to_robot(b) for b in base[1:]]
+    forced = [f.vectors_to_robot(a - b) for a, b in zip(full, base, strict=True)]
+    gain = max_gain(base_r[0], forced[0], axis=(1,))  # (m, 3)
+    deviation = np.sqrt(
+        np.mean(np.sum(((1.0 - gain[:, None, :]) * forced[0]) ** 2, axis=2), axis=1)
+    )
+    return base_r, forced, gain, deviation
+
+
 def _discrete(
     planner: Planner,
     idx: _CloudIndex,
@@ -91,37 +123,37 @@ def _discrete(
 ) -> BatchResult:
     from dmpbank.planning._plan import Batch, BatchResult
 
-    f = planner.frame
-    distance, nearest = idx.tree.query(query)
+    k = min(N_CANDIDATES, idx.cloud.n_records)
+    distance, cand = idx.tree.query(query, k=k)
+    distance, cand = distance.reshape(len(query), k), cand.reshape(len(query), k)
+    # Deviation each candidate would need; the nearest among the least flattened wins
+    # (1 um per rank breaks ties in favour of the nearer record).
+    score = np.empty((len(query), k))
+    for j in range(k):
+        for record in np.unique(cand[:, j]):
+            sel = np.flatnonzero(cand[:, j] == record)
+            *_, dev = _discrete_parts(planner, idx, int(record), targets[sel], starts[sel], False)
+            score[sel, j] = dev + 1e-6 * j
+    best = np.argmin(score, axis=1)
+    chosen = cand[np.arange(len(query)), best]
     groups = []
-    for record in np.unique(nearest):
-        sel = np.flatnonzero(nearest == record)
-        dmp: DiscreteDMP = idx.dmp("robust", int(record))
-        key = ("robust-zero", int(record))
-        if key not in idx.cache:
-            idx.cache[key] = _zero(dmp)
-        spring: DiscreteDMP = idx.cache[key]
-        goals_h, starts_h = f.to_shoulder(targets[sel]), f.to_shoulder(starts[sel])
-        full = dmp.rollout(goals_h, start=starts_h, derivatives=True)
-        base = spring.rollout(goals_h, start=starts_h, derivatives=True)
-        p_base = f.to_robot(base[0])
-        forced = [f.vectors_to_robot(a - b) for a, b in zip(full, base, strict=True)]
-        gain = max_gain(p_base, forced[0], axis=(1,))  # (m, 3)
+    for record in np.unique(chosen):
+        sel = np.flatnonzero(chosen == record)
+        base, forced, gain, deviation = _discrete_parts(
+            planner, idx, int(record), targets[sel], starts[sel], True
+        )
         g = gain[:, None, :]
-        position = p_base + g * forced[0]
-        velocity = f.vectors_to_robot(base[1]) + g * forced[1]
-        acceleration = f.vectors_to_robot(base[2]) + g * forced[2]
-        deviation = np.sqrt(np.mean(np.sum(((1.0 - g) * forced[0]) ** 2, axis=2), axis=1))
+        dmp: DiscreteDMP = idx.dmp("robust", int(record))
         groups.append(
             Batch(
                 sel,
                 int(record),
                 "robust",
-                distance[sel],
+                distance[sel, best[sel]],
                 dmp.t_ - dmp.t_[0],
-                position,
-                velocity,
-                acceleration,
+                base[0] + g * forced[0],
+                base[1] + g * forced[1],
+                base[2] + g * forced[2],
                 None,
                 None,
                 deviation,
