@@ -120,3 +120,42 @@ def test_arrays_round_trip_and_errors() -> None:
         dmp.rollout(t, amplitude=float("nan"))
     with pytest.raises(InputError, match="anchor"):
         dmp.rollout(t, anchor=np.zeros(2))
+
+
+def test_onset_fades_in_from_rest_and_matches_solve_ivp() -> None:
+    """The fade-in is the DMP with a moving attractor and an enveloped forcing (oracle)."""
+    t, y = hammer_like()
+    dmp = RhythmicDMP(30).fit(t, y)
+    start = ANCHOR + np.array([0.01, -0.01, -0.04])
+    onset = dmp.period_s_
+    pos, vel, acc = dmp.rollout(t, anchor=ANCHOR, start=start, onset_s=onset, derivatives=True)
+    tau = dmp.tau_
+
+    def envelope(tt: float) -> float:
+        x = min(max(tt / onset, 0.0), 1.0)
+        return x**3 * (10 - 15 * x + 6 * x**2)
+
+    def rhs(tt: float, z: np.ndarray) -> np.ndarray:
+        m = envelope(tt - t[0])
+        f = m * (dmp.basis.features(np.array([(tt - t[0]) / tau])) @ dmp.weights_)[0]
+        goal = start + m * (ANCHOR - start)
+        return np.concatenate([z[3:] / tau, (20 * (5 * (goal - z[:3]) - z[3:]) + f) / tau])
+
+    ref = solve_ivp(
+        rhs,
+        (t[0], t[-1]),
+        np.concatenate([start, np.zeros(3)]),
+        t_eval=t,
+        rtol=1e-11,
+        atol=1e-13,
+        method="DOP853",
+    )
+    assert np.abs(ref.y[:3].T - pos).max() < 2e-5
+    np.testing.assert_allclose(vel[0], 0.0, atol=1e-12)
+    # the acceleration starts at zero too (no jump) and the end is on the limit cycle
+    assert np.linalg.norm(acc[0]) < 1e-6
+    steady = dmp.rollout(t, anchor=ANCHOR)
+    n = int(4 * onset * 60)
+    np.testing.assert_allclose(pos[n:], steady[n:], atol=1e-6)
+    with pytest.raises(InputError, match="needs a start"):
+        dmp.rollout(t, onset_s=0.5)

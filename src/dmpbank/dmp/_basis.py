@@ -138,7 +138,10 @@ class VonMisesBasis:
     def log_activations(self, phi: FloatArray) -> FloatArray:
         """Log of the unnormalised activations, shape (n_steps, n_basis)."""
         phi = np.asarray(phi, dtype=float)
-        out: FloatArray = self.h * (np.cos(phi[:, None] - self.centres_rad()[None, :]) - 1.0)
+        c = self.centres_rad()
+        # cos(phi - c) = cos(phi) cos(c) + sin(phi) sin(c): two trigonometric calls per sample
+        trig = np.stack([np.cos(phi), np.sin(phi)], axis=1)
+        out: FloatArray = self.h * (trig @ np.stack([np.cos(c), np.sin(c)]) - 1.0)
         return out
 
     def activations(self, phi: FloatArray) -> FloatArray:

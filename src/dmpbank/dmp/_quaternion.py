@@ -545,7 +545,7 @@ class RhythmicQuaternionDMP(Primitive):
             Output grid; phase 0 at ``t[0]``.
         anchor : array_like, shape (4,) or (n, 4), optional
         start : array_like, shape (4,) or (n, 4), optional
-            At rest; without it the rollout starts on the limit cycle (two periods of warm-up).
+            At rest; without it the rollout starts on the limit cycle (``warmup_periods``).
         amplitude : float
             Scales the forcing.
         derivatives : bool

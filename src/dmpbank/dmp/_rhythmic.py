@@ -190,7 +190,7 @@ class RhythmicDMP(Primitive):
             substeps=substeps,
         )
         self.weights_: FloatArray | None = None
-        self._cache: dict[tuple[bytes, bool], GridResponse] = {}
+        self._cache: dict[tuple[bytes, bool, float], GridResponse] = {}
 
     @property
     def basis(self) -> VonMisesBasis:
@@ -260,33 +260,41 @@ class RhythmicDMP(Primitive):
         self.fit_error_ = float(np.sqrt(np.mean(np.sum((repro[None] - demos) ** 2, axis=2))))
         return self
 
-    def spring_response(self, t: Any = None) -> FloatArray:
+    def spring_response(self, t: Any = None, onset_s: float = 0.0) -> FloatArray:
         """Free response ``e(t) / e(t0)`` of the spring from rest, shape (n_steps,).
 
         A rollout from ``start`` about ``anchor`` is ``anchor + spring_response * (start -
         anchor) + forced(t)``; so moving the anchor by ``d`` moves the plan by
-        ``(1 - spring_response) * d``.
+        ``(1 - spring_response) * d``. With ``onset_s`` as in :meth:`rollout`.
         """
         check_fitted(self)
         grid = self.t_ if t is None else as_time(t)
-        return np.asarray(self._response(grid, False).free[:, 0, 0], dtype=float)
+        resp = self._response(grid, False, self._onset(onset_s))
+        return np.asarray(resp.free[:, 0, 0], dtype=float)
 
-    def _response(self, t: FloatArray, steady: bool) -> GridResponse:
-        key = (t.tobytes(), steady)
+    def _onset(self, onset_s: float) -> float:
+        value = float(onset_s)
+        if not (np.isfinite(value) and value >= 0):
+            raise InputError(f"onset_s must be a finite non-negative number, got {onset_s!r}")
+        return value / self.tau_
+
+    def _response(self, t: FloatArray, steady: bool, onset: float = 0.0) -> GridResponse:
+        key = (t.tobytes(), steady, onset)
         resp = self._cache.get(key)
         if resp is None:
             assert self.weights_ is not None
             weights = self.weights_
             basis = self.basis
-            # Two periods of warm-up from rest put the state at t[0] on the limit cycle: the
-            # transient decays as exp(-sqrt(alpha_z beta_z) phi), ~1e-50 after 4 pi.
+            # One period of warm-up from rest puts the state at t[0] on the limit cycle: the
+            # transient decays as exp(-sqrt(alpha_z beta_z) phi), ~5e-28 after 2 pi.
             resp = grid_response(
                 self.alpha_z,
                 self.beta_z,
                 (t - t[0]) / self.tau_,
                 lambda phi: basis.features(phi) @ weights,
                 substeps=self.substeps,
-                warmup=4.0 * np.pi if steady else 0.0,
+                warmup=2.0 * np.pi if steady else 0.0,
+                onset=onset,
             )
             if len(self._cache) > 8:
                 self._cache.clear()
@@ -323,6 +331,7 @@ class RhythmicDMP(Primitive):
         *,
         amplitude: float = 1.0,
         derivatives: bool = False,
+        onset_s: float = 0.0,
     ) -> FloatArray | Derivatives:
         """Integrate the oscillation for any number of periods.
 
@@ -340,6 +349,11 @@ class RhythmicDMP(Primitive):
             The amplitude ``r`` of Eq. 4 (1 reproduces the demonstration).
         derivatives : bool
             Also return velocity and acceleration.
+        onset_s : float
+            With a ``start``: fade the oscillation in over this many seconds (the forcing grows
+            smoothly from 0 and the centre moves smoothly from the start to the anchor), so the
+            motion leaves the start without a jump in acceleration. 0 (the paper's) starts the
+            full forcing at once.
 
         Returns
         -------
@@ -367,7 +381,12 @@ class RhythmicDMP(Primitive):
         n = max(len(starts), len(anchors))
         anchors = np.broadcast_to(anchors, (n, n_dims))
         e0 = np.zeros((n, n_dims)) if steady else np.broadcast_to(starts, (n, n_dims)) - anchors
-        resp = self._response(grid, steady)
+        onset = self._onset(onset_s)
+        if onset > 0 and steady:
+            raise InputError(
+                "onset_s needs a start (without one the rollout is on the limit cycle)"
+            )
+        resp = self._response(grid, steady, onset)
         coef = np.concatenate(
             [
                 anchors[:, None, :],

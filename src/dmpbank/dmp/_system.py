@@ -187,12 +187,16 @@ class GridResponse:
         State at every sample from rest under each forcing column.
     forcing : ndarray, shape (n_steps, n_cols)
         The forcing columns themselves (needed for the acceleration).
+    free_input : ndarray, shape (n_steps,) or None
+        An input proportional to the initial error ``e0`` that ``free`` already includes (a
+        fade-in, see :func:`grid_response`); None when there is none.
     """
 
     s: FloatArray
     free: FloatArray
     forced: FloatArray
     forcing: FloatArray
+    free_input: FloatArray | None = None
 
     @classmethod
     def compute(
@@ -209,7 +213,8 @@ class GridResponse:
     def every(self, step: int, first: int = 0) -> GridResponse:
         """The responses at samples ``first, first + step, ...`` (after a refined integration)."""
         sl = slice(first, None, step)
-        return GridResponse(self.s[sl], self.free[sl], self.forced[sl], self.forcing[sl])
+        extra = None if self.free_input is None else self.free_input[sl]
+        return GridResponse(self.s[sl], self.free[sl], self.forced[sl], self.forcing[sl], extra)
 
 
 def refine(s: FloatArray, factor: int) -> FloatArray:
@@ -268,6 +273,7 @@ def grid_response(
     *,
     substeps: int = 1,
     warmup: float = 0.0,
+    onset: float = 0.0,
 ) -> GridResponse:
     """Responses on an output grid, integrated on a finer one.
 
@@ -285,6 +291,12 @@ def grid_response(
     warmup : float
         Scaled time integrated before ``s[0]`` from rest (rhythmic DMPs: the state at ``s[0]``
         is then on the limit cycle).
+    onset : float
+        Scaled time over which the motion fades in from a start at rest: the forcing is
+        multiplied by ``m(s) = smootherstep((s - s[0]) / onset)`` and the attractor moves from
+        the start to the goal as ``start + m(s) (goal - start)``. In the error coordinates of the
+        final goal that moving attractor is the input ``alpha_z beta_z (1 - m) e0``, proportional
+        to the initial error, so it is folded into ``free`` (and kept in ``free_input``).
 
     Returns
     -------
@@ -297,7 +309,16 @@ def grid_response(
         h = float(np.median(np.diff(fine)))
         n_warm = int(np.ceil(warmup / h))
         fine = np.concatenate([fine[0] - h * np.arange(n_warm, 0, -1), fine])
-    full = GridResponse.compute(alpha_z, beta_z, fine, profile(fine))
+    forcing = profile(fine)
+    if onset <= 0:
+        return GridResponse.compute(alpha_z, beta_z, fine, forcing).every(substeps, first=n_warm)
+    x = np.clip((fine - fine[0]) / onset, 0.0, 1.0)
+    envelope = x**3 * (10.0 - 15.0 * x + 6.0 * x**2)
+    forcing = forcing * envelope[:, None]
+    pull = alpha_z * beta_z * (1.0 - envelope)
+    free = free_response(alpha_z, beta_z, fine)
+    free[:, :, 0] += simulate(alpha_z, beta_z, fine, pull[:, None])[:, :, 0]
+    full = GridResponse(fine, free, simulate(alpha_z, beta_z, fine, forcing), forcing, pull)
     return full.every(substeps, first=n_warm)
 
 
@@ -340,6 +361,7 @@ def assemble(
     if not derivatives:
         return position
     b_v = np.concatenate([zeros, resp.free[:, 1, :1], resp.forced[:, 1, :]], axis=1)
-    b_u = np.concatenate([zeros, zeros, resp.forcing], axis=1)
+    pull = zeros if resp.free_input is None else resp.free_input[:, None]
+    b_u = np.concatenate([zeros, pull, resp.forcing], axis=1)
     b_a = (-alpha_z * beta_z * b_e - alpha_z * b_v + b_u) / tau**2
     return position, np.matmul(b_v / tau, coef), np.matmul(b_a, coef)

@@ -3,9 +3,9 @@
 * Discrete sub-tasks: success = the whole trajectory inside the workspace (every sample, 1e-9 m
   tolerance) AND ``|p(t_f) - g| < 15 mm`` (the paper's Sec. II, criteria 1 and 2).
 * Hammering: each grid point is both the start and the nail; success = inside AND every strike's
-  lowest point within 15 mm of the nail. A strike is a local minimum of the height ``z`` that is at
-  least :data:`STRIKE_PROMINENCE` of the plan's height range deep and at least 0.6 periods from
-  the next.
+  lowest point within 15 mm of the nail. A strike's lowest point is a local minimum of the
+  height ``z`` at least :data:`STRIKE_PROMINENCE` of the plan's height range below the highest
+  point within half a period on either side.
 * Screwing: each grid point is the screw; success = the tool position stays inside and within
   15 mm of the screw AND every complete cycle turns the tool about its axis by at least 90 % of
   the demonstrated peak-to-peak rotation.
@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.signal import find_peaks
+from scipy.ndimage import maximum_filter1d
 
 from dmpbank.evaluation_grid import inside_workspace
 from dmpbank.rotations import qmean, twist_angle
@@ -27,6 +27,7 @@ __all__ = [
     "judge_discrete",
     "judge_hammering",
     "judge_screwing",
+    "strike_mask",
     "strike_points",
 ]
 
@@ -59,8 +60,12 @@ def judge_discrete(position: FloatArray, goals: FloatArray) -> tuple[BoolArray, 
     return inside_workspace(position), end < GOAL_TOLERANCE_M
 
 
-def strike_points(position: FloatArray, rate_hz: float, period_s: float) -> list[FloatArray]:
-    """The lowest point of every strike of each hammering plan.
+def strike_mask(position: FloatArray, rate_hz: float, period_s: float) -> NDArray[np.bool_]:
+    """Which samples are the lowest points of strikes, for many hammering plans at once.
+
+    A strike's lowest point is a local minimum of the height ``z`` that lies at least
+    :data:`STRIKE_PROMINENCE` of the plan's height range below the highest point within half a
+    period on either side (a prominence measured over one period).
 
     Parameters
     ----------
@@ -69,19 +74,27 @@ def strike_points(position: FloatArray, rate_hz: float, period_s: float) -> list
 
     Returns
     -------
+    mask : ndarray of bool, shape (n, n_steps)
+    """
+    z = position[..., 2]
+    n, n_steps = z.shape
+    half = max(1, round(0.5 * period_s * rate_hz))
+    span = np.ptp(z, axis=1, keepdims=True)
+    lows = np.zeros((n, n_steps), dtype=bool)
+    lows[:, 1:-1] = (z[:, 1:-1] < z[:, :-2]) & (z[:, 1:-1] <= z[:, 2:])
+    around = maximum_filter1d(z, size=2 * half + 1, axis=1, mode="nearest")
+    return lows & (around - z >= STRIKE_PROMINENCE * span) & (span > 0)
+
+
+def strike_points(position: FloatArray, rate_hz: float, period_s: float) -> list[FloatArray]:
+    """The lowest point of every strike of each hammering plan (see :func:`strike_mask`).
+
+    Returns
+    -------
     list of ndarray, each of shape (n_strikes, 3)
     """
-    out = []
-    distance = max(1, int(0.6 * period_s * rate_hz))
-    for p in position:
-        z = p[:, 2]
-        span = float(np.ptp(z))
-        if span <= 0:
-            out.append(np.zeros((0, 3)))
-            continue
-        peaks, _ = find_peaks(-z, distance=distance, prominence=STRIKE_PROMINENCE * span)
-        out.append(p[peaks])
-    return out
+    mask = strike_mask(position, rate_hz, period_s)
+    return [p[m] for p, m in zip(position, mask, strict=True)]
 
 
 def judge_hammering(
@@ -95,14 +108,9 @@ def judge_hammering(
     strikes_ok : ndarray of bool, shape (n,)
         At least one strike, and every strike's lowest point within 15 mm of the nail.
     """
-    strikes = strike_points(position, rate_hz, period_s)
-    ok = np.array(
-        [
-            len(s) > 0 and bool(np.all(np.linalg.norm(s - nail, axis=1) < GOAL_TOLERANCE_M))
-            for s, nail in zip(strikes, nails, strict=True)
-        ],
-        dtype=bool,
-    )
+    mask = strike_mask(position, rate_hz, period_s)
+    far = np.linalg.norm(position - nails[:, None, :], axis=2) >= GOAL_TOLERANCE_M
+    ok = mask.any(axis=1) & ~np.any(mask & far, axis=1)
     return inside_workspace(position), ok
 
 
@@ -138,6 +146,14 @@ def judge_screwing(
 ) -> tuple[BoolArray, BoolArray]:
     """Criteria of screwing.
 
+    Parameters
+    ----------
+    position : ndarray, shape (n, n_steps, 3)
+    quat : ndarray, shape (n, n_steps, 4) or (n_steps, 4)
+        One orientation per plan, or one shared by all of them (judged once).
+    screws : ndarray, shape (n, 3)
+    rate_hz, period_s, demonstrated_rad : float
+
     Returns
     -------
     held : ndarray of bool, shape (n,)
@@ -146,9 +162,12 @@ def judge_screwing(
         At least one complete cycle, each >= 90 % of ``demonstrated_rad``.
     """
     near = np.linalg.norm(position - screws[:, None, :], axis=2).max(axis=1) < GOAL_TOLERANCE_M
-    cycles = cycle_rotations(quat, rate_hz, period_s)
+    shared = quat.ndim == 2
+    cycles = cycle_rotations(quat[None] if shared else quat, rate_hz, period_s)
     turned = np.array(
         [len(c) > 0 and bool(np.all(c >= ROTATION_FRACTION * demonstrated_rad)) for c in cycles],
         dtype=bool,
     )
+    if shared:
+        turned = np.broadcast_to(turned, (len(position),)).copy()
     return inside_workspace(position) & near, turned

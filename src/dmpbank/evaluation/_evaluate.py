@@ -105,8 +105,10 @@ def evaluate_subtask(
             assert g.quaternion is not None
             period = idx.dmp(g.variant, g.record).period_s_
             demo = float(idx.cloud.table["amplitude"][g.record])
+            # a group shares one orientation (a broadcast view): judge it once
+            quat = g.quaternion[0] if g.quaternion.strides[0] == 0 else g.quaternion
             ins, ok = judge_screwing(
-                g.position, g.quaternion, targets[sel], 1.0 / float(g.t[1] - g.t[0]), period, demo
+                g.position, quat, targets[sel], 1.0 / float(g.t[1] - g.t[0]), period, demo
             )
         inside[sel] = ins
         second[sel] = ok

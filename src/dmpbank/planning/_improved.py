@@ -128,12 +128,17 @@ def _discrete(
     distance, cand = distance.reshape(len(query), k), cand.reshape(len(query), k)
     # Deviation each candidate would need; the nearest among the least flattened wins
     # (1 um per rank breaks ties in favour of the nearer record).
-    score = np.empty((len(query), k))
+    # Candidates after the first are only tried for targets the nearer ones had to flatten.
+    score = np.full((len(query), k), np.inf)
+    todo = np.arange(len(query))
     for j in range(k):
-        for record in np.unique(cand[:, j]):
-            sel = np.flatnonzero(cand[:, j] == record)
+        for record in np.unique(cand[todo, j]):
+            sel = todo[cand[todo, j] == record]
             *_, dev = _discrete_parts(planner, idx, int(record), targets[sel], starts[sel], False)
             score[sel, j] = dev + 1e-6 * j
+        todo = todo[score[todo, j] > 1e-6 * j]
+        if len(todo) == 0:
+            break
     best = np.argmin(score, axis=1)
     chosen = cand[np.arange(len(query)), best]
     groups = []
@@ -264,6 +269,10 @@ def fit_amplitude_and_shift(
     return np.where(ok, good, 0.0), shift
 
 
+#: Hammering fades in over this many periods from the start at rest (no jump in acceleration,
+#: which a robot could not follow; the paper's planner starts the full forcing at once).
+ONSET_PERIODS = 1.0
+
 #: Largest shift of the oscillation per robot axis (the strikes then land within ~9 mm of the
 #: nail, inside the 15 mm criterion), metres.
 MAX_SHIFT_M = 0.005
@@ -339,11 +348,19 @@ def _hammering(
         offset = pdmp.anchor_ - idx.cloud.keys()[record]
         nails_h, starts_h = f.to_shoulder(targets[sel]), f.to_shoulder(starts[sel])
         grid = pdmp.t_
-        rest = pdmp.rollout(grid, anchor=nails_h, start=starts_h, amplitude=0.0, derivatives=True)
-        full = pdmp.rollout(
-            grid, anchor=nails_h + offset, start=starts_h, amplitude=1.0, derivatives=True
+        onset = ONSET_PERIODS * pdmp.period_s_
+        rest = pdmp.rollout(
+            grid, anchor=nails_h, start=starts_h, amplitude=0.0, derivatives=True, onset_s=onset
         )
-        w = 1.0 - pdmp.spring_response(grid)
+        full = pdmp.rollout(
+            grid,
+            anchor=nails_h + offset,
+            start=starts_h,
+            amplitude=1.0,
+            derivatives=True,
+            onset_s=onset,
+        )
+        w = 1.0 - pdmp.spring_response(grid, onset_s=onset)
         dw = np.gradient(w, grid)
         ddw = np.gradient(dw, grid)
         rr = r[:, None, None]
@@ -396,9 +413,13 @@ def _hammer_terms(
     pdmp: RhythmicDMP = idx.dmp("position", record)
     offset = pdmp.anchor_ - idx.cloud.keys()[record]
     nails_h, starts_h = f.to_shoulder(nails), f.to_shoulder(starts)
-    p0 = pdmp.rollout(pdmp.t_, anchor=nails_h, start=starts_h, amplitude=0.0)
-    p1 = pdmp.rollout(pdmp.t_, anchor=nails_h + offset, start=starts_h, amplitude=1.0)
-    return f.to_robot(p0), f.vectors_to_robot(p1 - p0), 1.0 - pdmp.spring_response()
+    onset = ONSET_PERIODS * pdmp.period_s_
+    p0 = pdmp.rollout(pdmp.t_, anchor=nails_h, start=starts_h, amplitude=0.0, onset_s=onset)
+    p1 = pdmp.rollout(
+        pdmp.t_, anchor=nails_h + offset, start=starts_h, amplitude=1.0, onset_s=onset
+    )
+    w = 1.0 - pdmp.spring_response(onset_s=onset)
+    return f.to_robot(p0), f.vectors_to_robot(p1 - p0), w
 
 
 def _screwing(

@@ -316,9 +316,11 @@ class Planner:
             position = np.broadcast_to(targets[:, None, :], (n, len(grid), 3)).copy()
             velocity = np.zeros_like(position)
             acceleration = np.zeros_like(position)
-        rpy_h = rpy_dmp.rollout(grid)
-        quat = qmul(f.rotation_quat_wxyz(), rpy_to_quat(rpy_h))
-        rpy = quat_to_rpy(quat)
+        key = ("rpy-cycle", record)
+        if key not in idx.cache:
+            quat = qmul(f.rotation_quat_wxyz(), rpy_to_quat(rpy_dmp.rollout(grid)))
+            idx.cache[key] = (quat, quat_to_rpy(quat))
+        quat, rpy = idx.cache[key]
         return Batch(
             sel,
             record,
