@@ -310,6 +310,7 @@ class RhythmicDMP(Primitive):
         *,
         amplitude: float = ...,
         derivatives: Literal[False] = ...,
+        onset_s: float = ...,
     ) -> FloatArray: ...
 
     @overload
@@ -321,6 +322,7 @@ class RhythmicDMP(Primitive):
         *,
         amplitude: float = ...,
         derivatives: Literal[True],
+        onset_s: float = ...,
     ) -> Derivatives: ...
 
     def rollout(
