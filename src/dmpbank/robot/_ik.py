@@ -21,6 +21,8 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _W_ROT = 0.3
 #: Largest joint step of one iteration, rad.
 _MAX_STEP = 0.6
+#: Gain of the secondary (default-orientation) task, per iteration.
+_K_SECONDARY = 0.3
 #: Orientation modes when a target has no orientation.
 ORIENTATIONS = ("default", "free")
 
@@ -149,6 +151,7 @@ class _Solver:
         self.eye6 = np.eye(6)
         self.eye_n = np.eye(n)
         self.w6 = np.array([1.0, 1.0, 1.0, _W_ROT, _W_ROT, _W_ROT])
+        self.last: tuple[FloatArray, FloatArray, FloatArray] | None = None
 
     def run(
         self,
@@ -159,30 +162,48 @@ class _Solver:
         tol_m: float,
         tol_rad: float,
         max_iter: int,
+        reuse: bool = False,
     ) -> tuple[FloatArray, bool, float, float, int]:
         """Iterate from ``q``; mode ``pose`` (6-D), ``secondary`` (3-D + orientation in the
-        null space) or ``free`` (3-D). Returns (q, converged, e_pos, e_rot, iterations)."""
+        null space) or ``free`` (3-D). Returns (q, converged, e_pos, e_rot, iterations).
+
+        With ``reuse``, ``q`` must be the configuration of the previous call's result: its
+        Jacobian and flange pose (kept from that call's last evaluation) make the first step,
+        which saves one evaluation per waypoint along a path (a Newton step towards the next
+        waypoint, without the drift in the null space that a linear extrapolation would carry).
+        """
         model, data, fid = self.model, self.data, self.fid
         lower, upper = self.lower, self.upper
         q = np.clip(q, lower, upper)
         e_p_norm = e_r_norm = np.inf
-        for it in range(max_iter + 1):
+        start = 0
+        if reuse and self.last is not None:
+            jac, trans, rot = self.last
+            start = 1
+            e_p = p_t - trans
+            e_r = None if mode == "free" else _rot_error(r_t, rot)
+            q = np.clip(q + self._step(jac, e_p, e_r, mode, q), lower, upper)
+        for it in range(start, max_iter + 1):
             jac = pin.computeFrameJacobian(model, data, q, fid, _LWA)
             m = data.oMf[fid]
-            e_p = p_t - m.translation
+            trans = m.translation
+            rot = m.rotation
+            e_p = p_t - trans
             e_p_norm = float(np.sqrt(e_p @ e_p))
             if mode == "free":
                 e_r_norm = 0.0
                 e_r = None
             else:
-                e_r = _rot_error(r_t, m.rotation)
+                e_r = _rot_error(r_t, rot)
                 e_r_norm = float(np.sqrt(e_r @ e_r))
             if e_p_norm < tol_m and (mode != "pose" or e_r_norm < tol_rad):
+                self.last = (jac, np.array(trans), np.array(rot))
                 return q, True, e_p_norm, e_r_norm, it
             if it == max_iter:
                 break
             dq = self._step(jac, e_p, e_r, mode, q)
             q = np.clip(q + dq, lower, upper)
+        self.last = None
         return q, False, e_p_norm, e_r_norm, max_iter
 
     def _solve(self, jac: FloatArray, err: FloatArray, eye: FloatArray) -> FloatArray:
@@ -212,8 +233,8 @@ class _Solver:
                     assert e_r is not None
                     null = self.eye_n - inv @ jp
                     jr = j[3:] @ null
-                    err_r = 0.5 * e_r - j[3:] @ dq
-                    dq = dq + null @ (jr.T @ np.linalg.solve(jr @ jr.T + 1e-3 * self.eye3, err_r))
+                    err_r = _K_SECONDARY * e_r - j[3:] @ dq
+                    dq = dq + null @ (jr.T @ np.linalg.solve(jr @ jr.T + 1e-2 * self.eye3, err_r))
             big = np.max(np.abs(dq))
             if big > _MAX_STEP:
                 dq *= _MAX_STEP / big
@@ -228,9 +249,7 @@ class _Solver:
         return dq
 
 
-def _targets(
-    robot: Robot, position: Any, quat_wxyz: Any
-) -> tuple[FloatArray, FloatArray | None]:
+def _targets(robot: Robot, position: Any, quat_wxyz: Any) -> tuple[FloatArray, FloatArray | None]:
     """Planning-frame target -> base-frame position (3,) and rotation (3, 3) or None."""
     p = np.asarray(position, dtype=float)
     if p.shape != (3,) or not np.all(np.isfinite(p)):
@@ -313,6 +332,11 @@ def _solve_base(
             starts.extend(_seeds(robot, rng, restarts))
         q, ok, ep, er, it = s.run(starts[attempt], p_b, r_t, mode, tol_m, tol_rad, max_iter)
         total += it + 1
+        if not ok and mode == "secondary":
+            # The default orientation is a wish, not a constraint: finish on the position alone.
+            q, ok, ep, _, it = s.run(q, p_b, r_t, "free", tol_m, tol_rad, max_iter)
+            er = float(np.linalg.norm(_rot_error(r_t, s.data.oMf[s.fid].rotation)))
+            total += it + 1
         if ok:
             return IKResult(q, True, ep, er if mode != "free" else 0.0, total, None)
         score = ep + _W_ROT * (er if mode == "pose" else 0.0)
@@ -320,6 +344,8 @@ def _solve_base(
             best = (score, q, ep, er)
     assert best is not None
     _, q_best, ep, er = best
+    if mode == "secondary":
+        mode = "free"
     reason = f"no convergence: best pose found {ep * 1000:.2f} mm"
     if mode == "pose":
         reason += f" / {np.degrees(er):.2f} deg"
@@ -328,16 +354,27 @@ def _solve_base(
         # Without the joint limits: reachable only by violating them, or out of reach?
         free = _Solver(robot, limits=False)
         rng2 = np.random.default_rng(seed + 1)
+        found = False
         for start in [q0, *list(_seeds(robot, rng2, max(restarts, 4)))]:
-            q, ok, ep2, er2, it = free.run(start, p_b, r_t, mode, tol_m, tol_rad, max_iter)
+            q, ok, _, _, it = free.run(start, p_b, r_t, mode, tol_m, tol_rad, max_iter)
+            total += it + 1
+            if not ok:
+                continue
+            found = True
+            q = _wrap_into_limits(robot, q)
+            report = _limit_report(robot, q)
+            if report:
+                reason = (
+                    "joint limit: no solution found within the joint limits; "
+                    f"without them, one with {report}"
+                )
+                break
+            # Inside the limits after all (up to 2 pi): a solution the restarts missed.
+            q, ok, ep2, er2, it = s.run(q, p_b, r_t, mode, tol_m, tol_rad, max_iter)
             total += it + 1
             if ok:
-                q = _wrap_into_limits(robot, q)
-                report = _limit_report(robot, q)
-                if report:
-                    reason = f"joint limit: the target is reachable only with {report}"
-                    break
-        else:
+                return IKResult(q, True, ep2, er2 if mode != "free" else 0.0, total, None)
+        if not found:
             reason = (
                 f"out of reach: closest pose found {ep * 1000:.2f} mm"
                 + (f" / {np.degrees(er):.2f} deg" if mode == "pose" else "")
@@ -355,7 +392,7 @@ def solve_ik(
     tol_m: float = 1e-4,
     tol_rad: float = 1e-3,
     max_iter: int = 100,
-    restarts: int = 10,
+    restarts: int = 20,
     orientation: str = "default",
     seed: int = 0,
 ) -> IKResult:

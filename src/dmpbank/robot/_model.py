@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib.resources
+import itertools
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -49,30 +50,31 @@ class _Spec:
 # straight down (tool z = planning -z, tool x = planning -x) and a margin to the joint limits.
 # The distances were chosen by solving IK on the full grid (benchmarks/ik.py --mounts).
 _DOWN = (0.0, 0.0, 1.0, 0.0)  # rotation by pi about y: tool z -> -z, tool x -> -x
+_DOWN_X = (0.0, 1.0, 0.0, 0.0)  # rotation by pi about x: tool z -> -z, tool x -> +x
 _SPECS: dict[str, _Spec] = {
     "panda": _Spec(
         "panda.urdf",
         "panda_link8",
-        (-0.2, 0.0, 0.0),
+        (-0.125, 0.0, 0.0),
         np.pi,
         _DOWN,
-        (0.0, 0.2, 0.0, -2.2, 0.0, 2.4, 0.785),
+        (-0.06, 0.04, 0.06, -2.57, 0.0, 2.61, 0.0),
     ),
     "iiwa14": _Spec(
         "iiwa14.urdf",
         "iiwa_link_ee",
-        (-0.15, 0.0, 0.0),
+        (-0.025, 0.0, 0.0),
         np.pi,
-        _DOWN,
-        (0.0, 0.6, 0.0, -1.6, 0.0, 0.9, 0.0),
+        _DOWN_X,
+        (0.0, 0.73, 0.0, -1.69, 0.0, 0.73, 0.0),
     ),
     "ur5e": _Spec(
         "ur5e.urdf",
         "tool0",
-        (-0.15, 0.0, 0.0),
+        (-0.15, 0.0, 0.1),
         np.pi,
         _DOWN,
-        (np.pi, -1.3, 1.6, -1.87, -1.57, 0.0),
+        (2.82, -1.36, 2.35, -2.56, -1.57, -1.89),
     ),
 }
 
@@ -197,9 +199,8 @@ class Robot:
     def with_mount(self, mount: Any) -> Robot:
         """A copy of this robot on another mount (planning frame <- base, (4, 4))."""
         m = _check_mount(mount)
-        return dataclasses.replace(
-            self, data=self.model.createData(), mount=m, base_inverse=np.linalg.inv(m)
-        )
+        inv = np.asarray(np.linalg.inv(m), dtype=float)
+        return dataclasses.replace(self, data=self.model.createData(), mount=m, base_inverse=inv)
 
     def with_limits(self, lower: Any = None, upper: Any = None) -> Robot:
         """A copy with other joint position limits (rad), for example tighter safety limits."""
@@ -208,7 +209,9 @@ class Robot:
         if lo.shape != self.lower.shape or hi.shape != self.upper.shape or np.any(lo > hi):
             raise InputError(f"joint limits must be ({self.n_joints},) arrays with lower <= upper")
         home = np.clip(self.home, lo, hi)
-        return dataclasses.replace(self, data=self.model.createData(), lower=lo, upper=hi, home=home)
+        return dataclasses.replace(
+            self, data=self.model.createData(), lower=lo, upper=hi, home=home
+        )
 
 
 def _check_mount(mount: Any) -> FloatArray:
@@ -265,7 +268,7 @@ def load_robot(name: str, mount: Any = None, *, ee_frame: str | None = None) -> 
     fid = int(model.getFrameId(frame))
     points = [np.asarray(data.oMi[j].translation) for j in range(1, model.njoints)]
     points.append(np.asarray(data.oMf[fid].translation))
-    reach = float(sum(np.linalg.norm(b - a) for a, b in zip(points[:-1], points[1:], strict=True)))
+    reach = float(sum(np.linalg.norm(b - a) for a, b in itertools.pairwise(points)))
     return Robot(
         name=name,
         model=model,
@@ -280,6 +283,6 @@ def load_robot(name: str, mount: Any = None, *, ee_frame: str | None = None) -> 
         tool_quat=np.array(spec.tool_quat, dtype=float),
         home=np.array(spec.home, dtype=float),
         reach_m=reach,
-        base_inverse=np.linalg.inv(m),
+        base_inverse=np.asarray(np.linalg.inv(m), dtype=float),
         shoulder=shoulder,
     )
