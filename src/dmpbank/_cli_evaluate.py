@@ -33,6 +33,18 @@ def _loo_text(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def _robot_text(rows: list[dict[str, Any]]) -> str:
+    lines = [
+        f"Robot {rows[0]['robot']} (method {rows[0]['method']}): plans IK-feasible within the "
+        "joint position and velocity limits, flange error <= 1 mm along the whole path",
+        f"{'task':15s} {'sub-task':22s} {'feasible %':>10s}  main failures",
+    ]
+    for r in rows:
+        why = ", ".join(f"{k} ({v})" for k, v in r["reasons"].items()) or "-"
+        lines.append(f"{r['task']:15s} {r['subtask']:22s} {r['feasible_rate']:10.2f}  {why}")
+    return "\n".join(lines)
+
+
 def run(args: argparse.Namespace) -> int:
     """Evaluate, print, write; return the exit code."""
     from dmpbank.evaluation import evaluate
@@ -52,6 +64,12 @@ def run(args: argparse.Namespace) -> int:
     progress = not args.quiet
     ev = evaluate(planner, methods, progress=progress)
     loo = leave_one_subject_out(dataset, methods, progress=progress) if args.loo else None
+    robot = None
+    if args.robot:
+        from dmpbank.evaluation import evaluate_robot
+
+        robot_method = "dmpbank" if "dmpbank" in methods else methods[0]
+        robot = evaluate_robot(planner, args.robot, robot_method, progress=progress)
     text = table_text(ev)
     report: dict[str, Any] = {
         "results": [r.as_json() for r in ev.results],
@@ -60,6 +78,9 @@ def run(args: argparse.Namespace) -> int:
     if loo is not None:
         report["loo"] = loo
         text += "\n\n" + _loo_text(loo)
+    if robot is not None:
+        report["robot"] = robot
+        text += "\n\n" + _robot_text(robot)
     print(text, file=sys.stderr if args.json else sys.stdout)
     if out is not None:
         from dmpbank.plotting import write_figures, write_report
@@ -77,6 +98,8 @@ def run(args: argparse.Namespace) -> int:
                     writer.writerow([r.method, r.task, r.subtask, *ref["target"], ref["reason"]])
         figures = write_figures(planner, ev, out)
         extra = [("Leave one subject out", _loo_text(loo))] if loo is not None else []
+        if robot is not None:
+            extra.append((f"Robot feasibility ({args.robot})", _robot_text(robot)))
         n_ref = sum(r.n_refused for r in ev.results)
         if n_ref:
             reasons = sorted(
@@ -102,5 +125,10 @@ def register(sub: Any) -> None:
     p.add_argument("--json", action="store_true", help="one JSON document on stdout")
     p.add_argument("--out", metavar="DIR", help="write table1.md/.csv, figures and index.html")
     p.add_argument("--loo", action="store_true", help="also leave one subject out")
+    p.add_argument(
+        "--robot",
+        choices=("panda", "iiwa14", "ur5e"),
+        help="also check every plan with the robot's IK and limits (slow: minutes)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(handler=run)

@@ -43,7 +43,13 @@ def _plan(args: argparse.Namespace) -> int:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         result = plan(
-            args.task, args.subtask, target, start=start, dataset=args.dataset, method=args.method
+            args.task,
+            args.subtask,
+            target,
+            start=start,
+            dataset=args.dataset,
+            method=args.method,
+            robot=args.robot,
         )
     for w in caught:
         print(f"dmpbank: warning: {w.message}", file=sys.stderr)
@@ -112,6 +118,11 @@ def register(sub: Any) -> None:
     )
     p.add_argument("--dataset", metavar="P", help="default: the bundled dataset")
     p.add_argument("--method", default="dmpbank", help="dmpbank (default) or paper")
+    p.add_argument(
+        "--robot",
+        choices=("panda", "iiwa14", "ur5e"),
+        help="add the joint trajectory (Pinocchio IK within the joint limits)",
+    )
     p.add_argument(
         "-o", "--output", metavar="FILE", help=".csv, .json or .yaml; a summary if omitted"
     )

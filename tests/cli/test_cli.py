@@ -204,3 +204,84 @@ def test_evaluate_json_and_report(small_dataset: Path, tmp_path: Path, capsys) -
         img = mpimg.imread(png)
         assert img.std() > 0.01, f"{png.name} looks blank"
     assert "data:image/png;base64," in (out / "index.html").read_text()
+
+
+def test_plan_with_a_robot_exports_joints(small_dataset: Path, tmp_path: Path, capsys) -> None:
+    import yaml
+
+    out = tmp_path / "p.yaml"
+    code, _, err = _run(
+        capsys,
+        "plan",
+        "handling-goods",
+        "moving",
+        "--target",
+        "-0.6",
+        "0.1",
+        "0.3",
+        "--dataset",
+        str(small_dataset),
+        "--robot",
+        "ur5e",
+        "-o",
+        str(out),
+    )
+    assert code == 0, err
+    doc = yaml.safe_load(out.read_text())
+    jt = doc["joint_trajectory"]
+    assert jt["joint_names"][0] == "shoulder_pan_joint" and len(jt["joint_names"]) == 6
+    assert len(jt["points"]) == len(doc["path"]["poses"])
+    out_csv = tmp_path / "p.csv"
+    code, _, err = _run(
+        capsys,
+        "plan",
+        "handling-goods",
+        "moving",
+        "--target",
+        "-0.6",
+        "0.1",
+        "0.3",
+        "--dataset",
+        str(small_dataset),
+        "--robot",
+        "panda",
+        "-o",
+        str(out_csv),
+    )
+    assert code == 0, err
+    header = out_csv.read_text().splitlines()[0].split(",")
+    assert "panda_joint7" in header and "panda_joint7_vel" in header
+
+
+def test_robot_that_cannot_follow_is_a_clear_error(small_dataset: Path, capsys) -> None:
+    # human-speed screwing turns the wrist faster than the Panda's joints allow
+    code, _, err = _run(
+        capsys,
+        "plan",
+        "screwing",
+        "screwing",
+        "--target",
+        "-0.6",
+        "0.1",
+        "0.3",
+        "--dataset",
+        str(small_dataset),
+        "--robot",
+        "panda",
+    )
+    assert code == 2 and "cannot follow" in err and "waypoint" in err
+
+
+def test_evaluate_robot_on_a_few_targets(small_dataset: Path) -> None:
+    from dmpbank.dataset import load_dataset
+    from dmpbank.evaluation import evaluate_robot
+    from dmpbank.planning import Planner
+
+    targets = np.array([[-0.6, 0.0, 0.25], [-0.55, -0.2, 0.1], [-0.65, 0.3, 0.45]])
+    rows = evaluate_robot(
+        Planner(load_dataset(small_dataset)), "iiwa14", targets=targets, progress=False
+    )
+    assert len(rows) == 13
+    for r in rows:
+        assert r["n_targets"] == 3 and 0 <= r["n_feasible"] <= 3
+        assert r["n_feasible"] == 3 or r["reasons"]

@@ -14,6 +14,7 @@ from dmpbank.evaluation._evaluate import (
     Evaluation,
     SubtaskResult,
     evaluate,
+    evaluate_robot,
     evaluate_subtask,
 )
 
@@ -25,6 +26,7 @@ __all__ = [
     "SubtaskResult",
     "cycle_rotations",
     "evaluate",
+    "evaluate_robot",
     "evaluate_subtask",
     "judge_discrete",
     "judge_hammering",

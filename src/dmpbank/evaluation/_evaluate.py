@@ -16,7 +16,14 @@ from dmpbank.evaluation_grid import P0, grid_targets
 from dmpbank.planning import METHODS, Planner
 from dmpbank.tasks import SUBTASKS
 
-__all__ = ["PAPER_TABLE", "Evaluation", "SubtaskResult", "evaluate", "evaluate_subtask"]
+__all__ = [
+    "PAPER_TABLE",
+    "Evaluation",
+    "SubtaskResult",
+    "evaluate",
+    "evaluate_robot",
+    "evaluate_subtask",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -187,3 +194,72 @@ def evaluate(
         seconds[method] = time.perf_counter() - started
     bar.close()
     return Evaluation(results, seconds, len(grid))
+
+
+def evaluate_robot(
+    planner: Planner,
+    robot_name: str,
+    method: str = "dmpbank",
+    *,
+    targets: FloatArray | None = None,
+    progress: bool = True,
+) -> list[dict[str, Any]]:
+    """Per sub-task, the share of targets whose plan the robot can follow.
+
+    Feasible = IK along the whole plan within the joint position and velocity limits with
+    flange error <= 1 mm at every waypoint (``dmpbank.robot.robot_feasibility``; orientations,
+    where a sub-task has them, turn the robot's default tool orientation as the hand turns).
+    Refused targets count as infeasible.
+
+    Returns
+    -------
+    list of dict
+        ``{robot, method, task, subtask, n_targets, n_feasible, feasible_rate, reasons}`` with
+        ``reasons`` the five most common failure kinds and their counts.
+    """
+    from collections import Counter
+
+    from tqdm import tqdm
+
+    from dmpbank.robot import load_robot, robot_feasibility
+
+    robot = load_robot(robot_name)
+    grid = grid_targets() if targets is None else np.asarray(targets, dtype=float)
+    pairs = [(task, sub) for task, subs in SUBTASKS.items() for sub in subs]
+    bar = tqdm(
+        total=len(pairs) * len(grid),
+        desc=f"robot {robot_name}",
+        unit="plan",
+        disable=not (progress and sys.stderr.isatty()),
+    )
+    out = []
+    for task, sub in pairs:
+        family = planner.index(task, sub).cloud.family
+        starts = P0 if family == "discrete" else grid
+        batch = planner.batch(task, sub, grid, starts, method)
+        plans = []
+        for g in batch.groups:
+            for i in range(len(g.indices)):
+                quat = None if g.quaternion is None else g.quaternion[i]
+                plans.append((g.position[i], quat, g.t))
+        report = robot_feasibility(robot, plans, tool_relative=True, progress=bar.update)
+        bar.update(len(batch.refused))
+        kinds: Counter[str] = Counter()
+        for reason in report.reasons:
+            if reason is not None:
+                kinds[reason.split(": ", 1)[-1].split(":")[0]] += 1
+        kinds.update({"refused by the planner": len(batch.refused)} if batch.refused else {})
+        out.append(
+            {
+                "robot": robot_name,
+                "method": method,
+                "task": task,
+                "subtask": sub,
+                "n_targets": len(grid),
+                "n_feasible": report.n_feasible,
+                "feasible_rate": 100.0 * report.n_feasible / len(grid),
+                "reasons": dict(kinds.most_common(5)),
+            }
+        )
+    bar.close()
+    return out

@@ -24,7 +24,6 @@ from dmpbank.tasks import check_ids
 __all__ = ["MANIFEST_COLUMNS", "ManifestRow", "load_trial", "prepare_recording", "read_manifest"]
 
 
-
 @dataclass(frozen=True)
 class ManifestRow:
     """One trial of a demos folder's ``manifest.csv``.

@@ -1,7 +1,15 @@
 """Planning: task + target (+ start) -> Cartesian reference in the robot frame."""
 
 from dmpbank.planning._frame import FrameMap, default_frame_map
-from dmpbank.planning._plan import METHODS, Batch, BatchResult, Plan, Planner, plan
+from dmpbank.planning._plan import (
+    METHODS,
+    Batch,
+    BatchResult,
+    Plan,
+    Planner,
+    attach_joints,
+    plan,
+)
 
 __all__ = [
     "METHODS",
@@ -10,6 +18,7 @@ __all__ = [
     "FrameMap",
     "Plan",
     "Planner",
+    "attach_joints",
     "default_frame_map",
     "plan",
 ]

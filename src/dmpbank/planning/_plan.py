@@ -25,7 +25,7 @@ from dmpbank.planning._frame import FrameMap, default_frame_map
 from dmpbank.rotations import qmul, quat_to_rpy, rpy_to_quat
 from dmpbank.tasks import check_ids
 
-__all__ = ["METHODS", "Batch", "BatchResult", "Plan", "Planner", "plan"]
+__all__ = ["METHODS", "Batch", "BatchResult", "Plan", "Planner", "attach_joints", "plan"]
 
 FloatArray = NDArray[np.float64]
 
@@ -390,6 +390,29 @@ def _cached_planner(path: str, mtime_ns: int) -> Planner:
     return Planner(load_dataset(path))
 
 
+def attach_joints(result: Plan, robot: Any) -> Plan:
+    """Add the joint trajectory of ``robot`` (a name or a ``dmpbank.robot.Robot``) to a plan.
+
+    IK along the whole plan, warm-started from waypoint to waypoint; the orientation, where the
+    plan has one, turns the robot's default tool orientation as the hand turns
+    (``dmpbank.robot.tool_orientations``). A plan the robot cannot follow within its joint
+    position and velocity limits raises :class:`InputError` naming the waypoint and the reason.
+    """
+    from dmpbank.robot import ik_trajectory, load_robot, tool_orientations
+
+    rob = load_robot(robot) if isinstance(robot, str) else robot
+    quats = None if result.quaternion is None else tool_orientations(rob, result.quaternion)
+    traj = ik_trajectory(rob, result.position, quats, t=result.t)
+    if not traj.success:
+        raise InputError(
+            f"{result.task}/{result.subtask}: the {robot if isinstance(robot, str) else 'robot'} "
+            f"cannot follow this plan: {traj.reason}"
+        )
+    result.joints = traj.q
+    result.joint_names = list(traj.joint_names)
+    return result
+
+
 def plan(
     task: str,
     subtask: str,
@@ -397,6 +420,8 @@ def plan(
     start: Any = None,
     dataset: Any = None,
     method: str = "dmpbank",
+    *,
+    robot: Any = None,
 ) -> Plan:
     """Plan a sub-task to a target with a dataset (the bundled one by default).
 
@@ -414,6 +439,8 @@ def plan(
     method : {"dmpbank", "paper"}
         ``dmpbank`` (default): robust formulation, never leaves the workspace (see
         ``docs/method.md``); ``paper``: the paper's planner.
+    robot : {"panda", "iiwa14", "ur5e"} or Robot, optional
+        Add the joint trajectory (:func:`attach_joints`).
 
     Returns
     -------
@@ -428,4 +455,5 @@ def plan(
         planner = _cached_planner(str(path.resolve()), path.stat().st_mtime_ns)
     else:
         planner = Planner(dataset)
-    return planner.plan(task, subtask, target, start=start, method=method)
+    result = planner.plan(task, subtask, target, start=start, method=method)
+    return result if robot is None else attach_joints(result, robot)
