@@ -70,3 +70,22 @@ def test_csv_with_joints_has_velocity_columns(tmp_path: Path) -> None:
     header = out.read_text().splitlines()[0].split(",")
     assert header[-4:] == ["j1", "j2", "j1_vel", "j2_vel"]
     assert header[10:17] == ["qw", "qx", "qy", "qz", "roll", "pitch", "yaw"]
+
+
+def test_ros2_bag_round_trip(tmp_path: Path) -> None:
+    import pytest
+
+    rosbag2 = pytest.importorskip("rosbags.rosbag2", reason="the optional 'ros' extra")
+    from rosbags.typesys import Stores, get_typestore
+
+    out = write_plan(_plan(True, True), tmp_path / "p.bag")
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    with rosbag2.Reader(out) as reader:
+        msgs = {c.topic: ts.deserialize_cdr(raw, c.msgtype) for c, _, raw in reader.messages()}
+    assert set(msgs) == {"/dmpbank/path", "/dmpbank/joint_trajectory"}
+    path = msgs["/dmpbank/path"]
+    assert len(path.poses) == 5 and path.header.frame_id == "world"
+    assert abs(path.poses[4].pose.position.z - 4 * 3 / 60.0) < 1e-12
+    jt = msgs["/dmpbank/joint_trajectory"]
+    assert list(jt.joint_names) == ["j1", "j2"] and len(jt.points) == 5
+    assert jt.points[1].time_from_start.nanosec == 16666667

@@ -128,13 +128,20 @@ def write_plan(plan: Plan, path: str | os.PathLike[str]) -> Path:
                 writer.writerows([[repr(float(v)) for v in row] for row in rows])
         elif suffix == ".json":
             out.write_text(json.dumps(plan_to_dict(plan)) + "\n", encoding="utf-8")
+        elif suffix == ".bag":
+            from dmpbank.export._rosbag import write_rosbag
+
+            return write_rosbag(plan, out)
         elif suffix in (".yaml", ".yml"):
             import yaml
 
             with out.open("w", encoding="utf-8") as fh:
                 yaml.safe_dump(plan_to_ros(plan), fh, sort_keys=False, default_flow_style=None)
         else:
-            raise InputError(f"{out}: unknown output format {suffix!r}; use .csv, .json or .yaml")
+            raise InputError(
+                f"{out}: unknown output format {suffix!r}; use .csv, .json, .yaml or .bag "
+                "(a ROS 2 bag folder)"
+            )
     except OSError as exc:
         raise InputError(f"{out}: cannot write: {exc.strerror}") from None
     return out
