@@ -65,3 +65,23 @@ def test_bad_demos_folders(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="manifest"):
         build_dataset(tmp_path, tmp_path / "x.h5", progress=False)
     assert not (tmp_path / "x.h5").exists()
+
+
+def test_bundled_dataset_matches_a_fresh_build_of_its_first_subject(tmp_path: Path) -> None:
+    """The bundled file is what the current code builds (a stale one fails here)."""
+    from dmpbank.dataset import default_dataset_path
+    from dmpbank.protocol import synthesize
+
+    demos = tmp_path / "demos"
+    synthesize(demos, n_subjects=1, n_repetitions=2, seed=0, progress=False)
+    build_dataset(demos, tmp_path / "s01.h5", progress=False)
+    fresh, bundled = load_dataset(tmp_path / "s01.h5"), load_dataset(default_dataset_path())
+    for key, cloud in fresh.clouds.items():
+        other = bundled.clouds[key]
+        by_hash = {h: i for i, h in enumerate(other.table["source_sha256"])}
+        for i, digest in enumerate(cloud.table["source_sha256"]):
+            j = by_hash[digest]  # the same C3D file (the recorder is deterministic)
+            for variant, records in cloud.dmps.items():
+                np.testing.assert_array_equal(
+                    records[i]["weights"], other.dmps[variant][j]["weights"], err_msg=str(key)
+                )
