@@ -50,6 +50,7 @@ def _plan(args: argparse.Namespace) -> int:
             dataset=args.dataset,
             method=args.method,
             robot=args.robot,
+            time_scale=args.time_scale,
         )
     for w in caught:
         print(f"dmpbank: warning: {w.message}", file=sys.stderr)
@@ -122,6 +123,13 @@ def register(sub: Any) -> None:
         "--robot",
         choices=("panda", "iiwa14", "ur5e"),
         help="add the joint trajectory (Pinocchio IK within the joint limits)",
+    )
+    p.add_argument(
+        "--time-scale",
+        type=float,
+        default=1.0,
+        metavar="K",
+        help="with --robot: stretch the plan's time by K first (human speed is often too fast)",
     )
     p.add_argument(
         "-o", "--output", metavar="FILE", help=".csv, .json or .yaml; a summary if omitted"

@@ -390,23 +390,45 @@ def _cached_planner(path: str, mtime_ns: int) -> Planner:
     return Planner(load_dataset(path))
 
 
-def attach_joints(result: Plan, robot: Any) -> Plan:
+def attach_joints(result: Plan, robot: Any, time_scale: float = 1.0) -> Plan:
     """Add the joint trajectory of ``robot`` (a name or a ``dmpbank.robot.Robot``) to a plan.
 
     IK along the whole plan, warm-started from waypoint to waypoint; the orientation, where the
     plan has one, turns the robot's default tool orientation as the hand turns
     (``dmpbank.robot.tool_orientations``). A plan the robot cannot follow within its joint
-    position and velocity limits raises :class:`InputError` naming the waypoint and the reason.
+    position and velocity limits raises :class:`InputError` naming the waypoint and the reason
+    (and, for a velocity limit, the slow-down that would make it feasible).
+
+    Parameters
+    ----------
+    result : Plan
+    robot : str or Robot
+    time_scale : float
+        Stretch the plan's time by this factor first (same path; velocities divided by it,
+        accelerations by its square): human gestures are often faster than a robot's joints.
     """
     from dmpbank.robot import ik_trajectory, load_robot, tool_orientations
 
+    k = float(time_scale)
+    if not (np.isfinite(k) and k > 0):
+        raise InputError(f"time scale must be a positive number, got {time_scale!r}")
+    if k != 1.0:
+        result.t = result.t * k
+        result.velocity = result.velocity / k
+        result.acceleration = result.acceleration / k**2
     rob = load_robot(robot) if isinstance(robot, str) else robot
     quats = None if result.quaternion is None else tool_orientations(rob, result.quaternion)
     traj = ik_trajectory(rob, result.position, quats, t=result.t)
     if not traj.success:
+        hint = ""
+        if traj.reason and "velocity limit" in traj.reason and traj.max_velocity_ratio > 1:
+            hint = (
+                f"; a time scale of {k * traj.max_velocity_ratio:.2f} (--time-scale) keeps "
+                "every joint within its velocity limit"
+            )
         raise InputError(
             f"{result.task}/{result.subtask}: the {robot if isinstance(robot, str) else 'robot'} "
-            f"cannot follow this plan: {traj.reason}"
+            f"cannot follow this plan: {traj.reason}{hint}"
         )
     result.joints = traj.q
     result.joint_names = list(traj.joint_names)
@@ -422,6 +444,7 @@ def plan(
     method: str = "dmpbank",
     *,
     robot: Any = None,
+    time_scale: float = 1.0,
 ) -> Plan:
     """Plan a sub-task to a target with a dataset (the bundled one by default).
 
@@ -441,6 +464,8 @@ def plan(
         ``docs/method.md``); ``paper``: the paper's planner.
     robot : {"panda", "iiwa14", "ur5e"} or Robot, optional
         Add the joint trajectory (:func:`attach_joints`).
+    time_scale : float
+        With ``robot``: stretch the plan's time first (:func:`attach_joints`).
 
     Returns
     -------
@@ -456,4 +481,4 @@ def plan(
     else:
         planner = Planner(dataset)
     result = planner.plan(task, subtask, target, start=start, method=method)
-    return result if robot is None else attach_joints(result, robot)
+    return result if robot is None else attach_joints(result, robot, time_scale)
