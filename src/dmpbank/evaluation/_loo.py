@@ -2,9 +2,10 @@
 
 For every subject in turn, the records of the other subjects form the dataset; every held-out
 demonstration of a discrete sub-task is planned from its own start to its own goal by the
-method's rule (the nearest record by (start, goal), integrated with the paper's classic/LWR
-parameters or with dmpbank's robust ones), and compared with the held-out demonstration after
-time normalisation (both resampled to 101 points of normalised time; RMSE in mm).
+method's rule (``paper``: the nearest record by (start, goal), integrated with the classic/LWR
+parameters; ``dmpbank``: the blend of the five nearest records' robust plans, as the planner
+does when they fit the workspace), and compared with the held-out demonstration after time
+normalisation (both resampled to 101 points of normalised time; RMSE in mm).
 
 It runs in the human shoulder frame, without the robot workspace: human starts (the rest pose)
 lie outside the robot's box, and the question here is human-likeness, not safety. The held-out
@@ -32,6 +33,8 @@ FloatArray = NDArray[np.float64]
 
 #: Samples of normalised time the trajectories are compared on.
 N_NORMALISED = 101
+#: Records method ``dmpbank`` blends (``planning._improved.N_CANDIDATES``).
+N_BLEND = 5
 
 _VARIANT = {"paper": "paper", "dmpbank": "robust"}
 
@@ -83,7 +86,9 @@ def leave_one_subject_out(
             others = np.flatnonzero(subjects != subject)
             if len(others) == 0:
                 continue
-            _, nearest = cKDTree(keys[others]).query(keys[held])
+            k = min(N_BLEND, len(others))
+            _, near = cKDTree(keys[others]).query(keys[held], k=k)
+            near = near.reshape(len(held), k)
             starts = np.asarray(cloud.table["start"], dtype=float)[held]
             goals = np.asarray(cloud.table["goal"], dtype=float)[held]
             reference = [
@@ -92,13 +97,16 @@ def leave_one_subject_out(
             ]
             for method in methods:
                 variant = _VARIANT[method]
-                for record in np.unique(nearest):
-                    rows = np.flatnonzero(nearest == record)
-                    dmp = DiscreteDMP.from_arrays(cloud.dmps[variant][others[record]])
-                    plans = _normalised(dmp.rollout(goals[rows], start=starts[rows]))
-                    for r, p in zip(rows, plans, strict=True):
-                        rmse = float(np.sqrt(np.mean(np.sum((p - reference[r]) ** 2, axis=1))))
-                        errors[(method, task, sub)].append(rmse * 1e3)
+                used = 1 if method == "paper" else k
+                total = np.zeros((len(held), N_NORMALISED, 3))
+                for c in range(used):
+                    for record in np.unique(near[:, c]):
+                        rows = np.flatnonzero(near[:, c] == record)
+                        dmp = DiscreteDMP.from_arrays(cloud.dmps[variant][others[record]])
+                        total[rows] += _normalised(dmp.rollout(goals[rows], start=starts[rows]))
+                for r, p in enumerate(total / used):
+                    rmse = float(np.sqrt(np.mean(np.sum((p - reference[r]) ** 2, axis=1))))
+                    errors[(method, task, sub)].append(rmse * 1e3)
     out = []
     for (method, task, sub), values in errors.items():
         arr = np.asarray(values)

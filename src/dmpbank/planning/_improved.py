@@ -2,7 +2,11 @@
 
 Discrete sub-tasks
     The ``k`` nearest records' *robust* DMPs (no per-dimension division, lifts stay lifts) are
-    rolled out and the nearest of those that need the least flattening is used. A plan is
+    rolled out; those that fit the workspace unchanged are blended (equal weights, in normalised
+    time on the nearest one's clock: a convex combination of plans inside the box is inside it
+    and reaches the goal), and where none fits, the one needing the least flattening is used.
+    Blending five neighbours generalises better to an unseen person than the nearest one alone
+    (leave-one-subject-out, ``evaluation._loo``). A plan is
     ``p = p_spring + F`` with ``p_spring`` the zero-forcing response (each axis moves
     monotonically from start to goal, so it lies in the box whenever they do) and ``F`` the
     forced part, both linear in the weights. Where ``p`` leaves the box, the forced part of
@@ -126,46 +130,77 @@ def _discrete(
     k = min(N_CANDIDATES, idx.cloud.n_records)
     distance, cand = idx.tree.query(query, k=k)
     distance, cand = distance.reshape(len(query), k), cand.reshape(len(query), k)
-    # Deviation each candidate would need; the nearest among the least flattened wins
-    # (1 um per rank breaks ties in favour of the nearer record).
-    # Candidates after the first are only tried for targets the nearer ones had to flatten.
-    score = np.full((len(query), k), np.inf)
-    todo = np.arange(len(query))
+    # How much each candidate would have to be flattened (one pass, positions only).
+    dev = np.empty((len(query), k))
     for j in range(k):
-        for record in np.unique(cand[todo, j]):
-            sel = todo[cand[todo, j] == record]
-            *_, dev = _discrete_parts(planner, idx, int(record), targets[sel], starts[sel], False)
-            score[sel, j] = dev + 1e-6 * j
-        todo = todo[score[todo, j] > 1e-6 * j]
-        if len(todo) == 0:
-            break
-    best = np.argmin(score, axis=1)
-    chosen = cand[np.arange(len(query)), best]
+        for record in np.unique(cand[:, j]):
+            rows = np.flatnonzero(cand[:, j] == record)
+            *_, need = _discrete_parts(
+                planner, idx, int(record), targets[rows], starts[rows], False
+            )
+            dev[rows, j] = need
+    # Blend (equal weights) the candidates that fit unchanged; where none does, take the one
+    # that needs the least flattening (the nearer one on ties).
+    fits = dev <= 1e-12
+    weights = fits / np.maximum(fits.sum(axis=1, keepdims=True), 1)
+    none = ~fits.any(axis=1)
+    best = np.argmin(dev + 1e-6 * np.arange(k)[None, :], axis=1)
+    weights[none] = 0.0
+    weights[none, best[none]] = 1.0
+    owner = cand[np.arange(len(query)), np.argmax(weights > 0, axis=1)]  # the blend's clock
     groups = []
-    for record in np.unique(chosen):
-        sel = np.flatnonzero(chosen == record)
-        base, forced, gain, deviation = _discrete_parts(
-            planner, idx, int(record), targets[sel], starts[sel], True
-        )
-        g = gain[:, None, :]
+    for record in np.unique(owner):
+        sel = np.flatnonzero(owner == record)
         dmp: DiscreteDMP = idx.dmp("robust", int(record))
+        n0, tau0 = len(dmp.t_), dmp.tau_
+        total = np.zeros((2, 3, len(sel), n0, 3))  # (constrained, free) x (p, v, a)
+        gains = np.zeros((len(sel), 3))
+        for j in range(k):
+            use = weights[sel, j] > 0
+            for other in np.unique(cand[sel[use], j]):
+                rows = np.flatnonzero(use & (cand[sel, j] == other))
+                sub = sel[rows]
+                base, forced, gain, _ = _discrete_parts(
+                    planner, idx, int(other), targets[sub], starts[sub], True
+                )
+                ratio = idx.dmp("robust", int(other)).tau_ / tau0
+                w = weights[sub, j][:, None, None]
+                g = gain[:, None, :]
+                for d in range(3):
+                    scale = w * ratio**d  # derivatives on the blend's clock
+                    total[0, d, rows] += _resample(base[d] + g * forced[d], n0) * scale
+                    total[1, d, rows] += _resample(base[d] + forced[d], n0) * scale
+                gains[rows] += weights[sub, j][:, None] * gain
+        deviation = np.sqrt(np.mean(np.sum((total[0, 0] - total[1, 0]) ** 2, axis=2), axis=1))
         groups.append(
             Batch(
                 sel,
                 int(record),
                 "robust",
-                distance[sel, best[sel]],
+                distance[sel, 0],
                 dmp.t_ - dmp.t_[0],
-                base[0] + g * forced[0],
-                base[1] + g * forced[1],
-                base[2] + g * forced[2],
+                total[0, 0],
+                total[0, 1],
+                total[0, 2],
                 None,
                 None,
                 deviation,
-                gain,
+                gains,
             )
         )
     return BatchResult(groups, {})
+
+
+def _resample(y: FloatArray, n: int) -> FloatArray:
+    """(m, n_old, 3) -> (m, n, 3), linear in normalised time (both ends kept exactly)."""
+    n_old = y.shape[1]
+    if n_old == n:
+        return y
+    x = np.linspace(0.0, n_old - 1, n)
+    i0 = np.minimum(np.floor(x).astype(int), n_old - 2)
+    frac = (x - i0)[None, :, None]
+    out: FloatArray = y[:, i0] * (1.0 - frac) + y[:, i0 + 1] * frac
+    return out
 
 
 def _prefetch_cycles(planner: Planner, idx: _CloudIndex, records: list[int]) -> None:
