@@ -242,7 +242,7 @@ def test_info(good_file: Path) -> None:
 # ------------------------------------------------------------------ the generic record codec
 _names = st.sampled_from(["a", "b", "c", "kind", "tau", "w"])
 _floats = st.floats(allow_nan=True, allow_infinity=True, width=64)
-_text = st.text(st.characters(exclude_characters="\x00"), max_size=5)
+_text = st.text(st.characters(exclude_characters="\x00", exclude_categories=("Cs",)), max_size=5)
 
 
 @st.composite
@@ -318,3 +318,10 @@ def test_any_records_round_trip(
         assert set(a) == set(b)
         for key, value in a.items():
             assert_same_value(value, b[key], key)
+
+
+def test_a_string_that_is_not_unicode_text_is_refused(tmp_path: Path) -> None:
+    from dmpbank.dataset._hdf5 import _encode_str
+
+    with pytest.raises(InputError, match="not valid Unicode"):
+        _encode_str(np.array(["ok", "\ud800"]), "table/source_file")

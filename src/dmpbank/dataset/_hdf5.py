@@ -97,7 +97,10 @@ def _encode_str(values: NDArray[Any], where: str) -> NDArray[np.bytes_]:
     flat = [str(v) for v in values.reshape(-1)]
     if any("\x00" in v for v in flat):
         raise InputError(f"{where}: strings may not contain NUL characters")
-    encoded = [v.encode("utf-8") for v in flat]
+    try:
+        encoded = [v.encode("utf-8") for v in flat]
+    except UnicodeEncodeError as exc:
+        raise InputError(f"{where}: a string is not valid Unicode text ({exc.reason})") from None
     width = max([1, *(len(b) for b in encoded)])
     return np.array(encoded, dtype=h5py.string_dtype("utf-8", width)).reshape(values.shape)
 
