@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.signal import find_peaks
 
+from dmpbank._cycles import cycle_ptp, strike_mask
 from dmpbank.dataset._model import VARIANTS, PointCloud, variant_family
 from dmpbank.dmp import DiscreteDMP, RhythmicDMP, RhythmicQuaternionDMP
 from dmpbank.errors import InputError
@@ -97,23 +97,24 @@ class BuildReport:
 def strike_point(y: FloatArray, rate_hz: float, period_s: float) -> FloatArray:
     """Mean wrist position at the lowest point of each strike (the nail), shape (3,).
 
+    Strikes as the evaluation finds them (:func:`dmpbank._cycles.strike_mask`); the lowest
+    sample if none qualifies.
+
     Parameters
     ----------
     y : ndarray, shape (n_steps, 3)
         Hammering segment, shoulder frame (z up).
     rate_hz, period_s : float
     """
-    z = y[:, 2]
-    span = float(z.max() - z.min())
-    peaks, _ = find_peaks(-z, distance=max(1, int(0.6 * period_s * rate_hz)), prominence=0.3 * span)
-    if len(peaks) == 0:
-        peaks = np.array([int(np.argmin(z))])
-    out: FloatArray = y[peaks].mean(axis=0)
+    mask = strike_mask(y[None], rate_hz, period_s)[0]
+    if not mask.any():
+        mask[int(np.argmin(y[:, 2]))] = True
+    out: FloatArray = y[mask].mean(axis=0)
     return out
 
 
 def cycle_amplitude(signal: FloatArray, rate_hz: float, period_s: float) -> float:
-    """Median peak-to-peak value of a signal over its complete cycles.
+    """Median peak-to-peak value of a signal over its complete cycles (:func:`cycle_ptp`).
 
     Parameters
     ----------
@@ -126,11 +127,8 @@ def cycle_amplitude(signal: FloatArray, rate_hz: float, period_s: float) -> floa
     float
         Over the whole signal if it holds less than one complete cycle.
     """
-    per = max(2, round(period_s * rate_hz))
-    n = len(signal) // per
-    if n == 0:
-        return float(np.ptp(signal))
-    return float(np.median(np.ptp(signal[: n * per].reshape(n, per), axis=1)))
+    cycles = cycle_ptp(signal[None], rate_hz, period_s)[0]
+    return float(np.median(cycles)) if len(cycles) else float(np.ptp(signal))
 
 
 def _fit(make: Callable[[], Any], notes: list[str], where: str) -> Any:

@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.ndimage import maximum_filter1d
 
+from dmpbank._cycles import cycle_ptp, strike_mask
 from dmpbank.evaluation_grid import inside_workspace
 from dmpbank.rotations import qmean, twist_angle
 
@@ -38,8 +38,6 @@ BoolArray = NDArray[np.bool_]
 GOAL_TOLERANCE_M = 0.015
 #: Screwing: share of the demonstrated rotation every cycle must reach.
 ROTATION_FRACTION = 0.9
-#: Hammering: depth of a strike relative to the plan's height range.
-STRIKE_PROMINENCE = 0.3
 
 
 def judge_discrete(position: FloatArray, goals: FloatArray) -> tuple[BoolArray, BoolArray]:
@@ -58,32 +56,6 @@ def judge_discrete(position: FloatArray, goals: FloatArray) -> tuple[BoolArray, 
     """
     end = np.linalg.norm(position[:, -1] - goals, axis=1)
     return inside_workspace(position), end < GOAL_TOLERANCE_M
-
-
-def strike_mask(position: FloatArray, rate_hz: float, period_s: float) -> NDArray[np.bool_]:
-    """Which samples are the lowest points of strikes, for many hammering plans at once.
-
-    A strike's lowest point is a local minimum of the height ``z`` that lies at least
-    :data:`STRIKE_PROMINENCE` of the plan's height range below the highest point within half a
-    period on either side (a prominence measured over one period).
-
-    Parameters
-    ----------
-    position : ndarray, shape (n, n_steps, 3)
-    rate_hz, period_s : float
-
-    Returns
-    -------
-    mask : ndarray of bool, shape (n, n_steps)
-    """
-    z = position[..., 2]
-    n, n_steps = z.shape
-    half = max(1, round(0.5 * period_s * rate_hz))
-    span = np.ptp(z, axis=1, keepdims=True)
-    lows = np.zeros((n, n_steps), dtype=bool)
-    lows[:, 1:-1] = (z[:, 1:-1] < z[:, :-2]) & (z[:, 1:-1] <= z[:, 2:])
-    around = maximum_filter1d(z, size=2 * half + 1, axis=1, mode="nearest")
-    return lows & (around - z >= STRIKE_PROMINENCE * span) & (span > 0)
 
 
 def strike_points(position: FloatArray, rate_hz: float, period_s: float) -> list[FloatArray]:
@@ -126,14 +98,8 @@ def cycle_rotations(quat: FloatArray, rate_hz: float, period_s: float) -> list[F
     -------
     list of ndarray, each of shape (n_cycles,)
     """
-    per = max(2, round(period_s * rate_hz))
-    out = []
-    for q in quat:
-        twist = twist_angle(q, qmean(q))
-        n_cycles = len(twist) // per
-        cycles = twist[: n_cycles * per].reshape(n_cycles, per)
-        out.append(np.ptp(cycles, axis=1) if n_cycles else np.zeros(0))
-    return out
+    twists = np.stack([twist_angle(q, qmean(q)) for q in quat])
+    return cycle_ptp(twists, rate_hz, period_s)
 
 
 def judge_screwing(
