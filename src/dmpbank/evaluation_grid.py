@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["P0", "WORKSPACE_MAX", "WORKSPACE_MIN", "grid_targets", "inside_workspace"]
+__all__ = [
+    "P0",
+    "WORKSPACE_MAX",
+    "WORKSPACE_MIN",
+    "grid_targets",
+    "held_samples",
+    "inside_workspace",
+]
 
 #: Lower and upper corners of the workspace box, metres, robot base frame.
 WORKSPACE_MIN = np.array([-0.7, -0.35, 0.0])
@@ -29,6 +36,15 @@ def grid_targets(spacing_m: float = 0.05) -> NDArray[np.float64]:
     return np.stack(mesh, axis=-1).reshape(-1, 3)
 
 
+def held_samples(position: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``position`` (..., n_steps, 3), or its first sample (..., 1, 3) if it is a view that
+    repeats one sample along time (a pose held in place, broadcast with stride 0): tests of
+    every sample then look at the one sample there is."""
+    if position.ndim >= 2 and position.shape[-2] > 1 and position.strides[-2] == 0:
+        return position[..., :1, :]
+    return position
+
+
 def inside_workspace(position: NDArray[np.float64]) -> NDArray[np.bool_]:
     """Whether every sample of each trajectory lies in the closed box (1e-9 m tolerance).
 
@@ -40,5 +56,13 @@ def inside_workspace(position: NDArray[np.float64]) -> NDArray[np.bool_]:
     -------
     inside : ndarray of bool, shape (...)
     """
-    ok = (position >= WORKSPACE_MIN - TOLERANCE_M) & (position <= WORKSPACE_MAX + TOLERANCE_M)
+    position = held_samples(np.asarray(position, dtype=float))
+    lo = WORKSPACE_MIN - TOLERANCE_M
+    hi = WORKSPACE_MAX + TOLERANCE_M
+    if np.moveaxis(position, -2, 0).flags.c_contiguous:
+        # Time-major memory (a rollout's output): the extremes along time are contiguous
+        # reductions, and only they are compared with the box.
+        ok = (position.min(axis=-2) >= lo) & (position.max(axis=-2) <= hi)
+        return np.asarray(ok.all(axis=-1), dtype=bool)
+    ok = (position >= lo) & (position <= hi)
     return np.asarray(ok.all(axis=(-1, -2)), dtype=bool)

@@ -12,7 +12,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation
 
 __all__ = [
     "continuous",
@@ -109,6 +108,13 @@ def qmean(q: Any) -> FloatArray:
 def quat_to_rpy(q: Any, *, unwrap: bool = True) -> FloatArray:
     """Roll-pitch-yaw (fixed x-y-z, radians) of wxyz quaternions, unwrapped in time.
 
+    In closed form from the rotation matrix ``R = Rz(yaw) Ry(pitch) Rx(roll)``:
+    ``roll = atan2(R21, R22)``, ``pitch = atan2(-R20, hypot(R00, R10))``,
+    ``yaw = atan2(R10, R00)``, with the entries written homogeneously in ``q`` (no need to be
+    normalised). The ``atan2`` / ``hypot`` form keeps full precision near pitch = +-90 deg,
+    where an arcsine would lose half the digits; at exactly +-90 deg only roll - yaw (or roll +
+    yaw) is defined and the split is arbitrary.
+
     Parameters
     ----------
     q : array_like, shape (..., n_steps, 4)
@@ -121,17 +127,49 @@ def quat_to_rpy(q: Any, *, unwrap: bool = True) -> FloatArray:
     rpy : ndarray, shape (..., n_steps, 3)
     """
     q = np.asarray(q, dtype=float)
-    flat = q.reshape(-1, 4)
-    rpy = Rotation.from_quat(flat[:, [1, 2, 3, 0]]).as_euler("xyz").reshape(*q.shape[:-1], 3)
-    out: FloatArray = np.unwrap(rpy, axis=-2) if unwrap and rpy.ndim > 1 else rpy
-    return out
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    r00 = w * w + x * x - y * y - z * z
+    r10 = 2.0 * (x * y + w * z)
+    r20 = 2.0 * (x * z - w * y)
+    r21 = 2.0 * (y * z + w * x)
+    r22 = w * w - x * x - y * y + z * z
+    cos_pitch = np.hypot(r00, r10)
+    rpy = np.stack(
+        [np.arctan2(r21, r22), np.arctan2(-r20, cos_pitch), np.arctan2(r10, r00)], axis=-1
+    )
+    locked = cos_pitch <= 1e-9 * (w * w + x * x + y * y + z * z)
+    if np.any(locked):  # pitch = +-90 deg: yaw = 0 and roll takes the whole turn (as scipy)
+        r11 = (w * w - x * x + y * y - z * z)[locked]
+        r12 = 2.0 * (y * z - w * x)[locked]
+        rpy[locked, 0] = np.arctan2(-r12, r11)
+        rpy[locked, 2] = 0.0
+    if not (unwrap and rpy.ndim > 1 and rpy.shape[-2] > 1):
+        return rpy
+    # As np.unwrap along time (each jump larger than pi removed by whole turns), in three
+    # array operations.
+    turns = np.round(np.diff(rpy, axis=-2) / (2.0 * np.pi))
+    rpy[..., 1:, :] -= (2.0 * np.pi) * np.cumsum(turns, axis=-2)
+    return rpy
 
 
 def rpy_to_quat(rpy: Any) -> FloatArray:
-    """Unit wxyz quaternions of roll-pitch-yaw angles (fixed x-y-z), (..., 3) -> (..., 4)."""
-    rpy = np.asarray(rpy, dtype=float)
-    xyzw = Rotation.from_euler("xyz", rpy.reshape(-1, 3)).as_quat()
-    out: FloatArray = xyzw[:, [3, 0, 1, 2]].reshape(*rpy.shape[:-1], 4)
+    """Unit wxyz quaternions of roll-pitch-yaw angles (fixed x-y-z), (..., 3) -> (..., 4).
+
+    ``q = qz(yaw) * qy(pitch) * qx(roll)`` in closed form.
+    """
+    half = 0.5 * np.asarray(rpy, dtype=float)
+    c, s = np.cos(half), np.sin(half)
+    cr, cp, cy = c[..., 0], c[..., 1], c[..., 2]
+    sr, sp, sy = s[..., 0], s[..., 1], s[..., 2]
+    out: FloatArray = np.stack(
+        [
+            cr * cp * cy + sr * sp * sy,
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+        ],
+        axis=-1,
+    )
     return out
 
 
@@ -152,6 +190,14 @@ def twist_angle(q: Any, reference: Any, axis: Any = (1.0, 0.0, 0.0)) -> FloatArr
     -------
     angle : ndarray, shape (...)
     """
-    rel = qlog(qmul(qconj(reference), q))
+    ref = np.asarray(reference, dtype=float)
+    q = np.asarray(q, dtype=float)
+    if ref.shape == (4,):
+        # conj(ref) * q as one matrix product: the left-multiplication matrix of conj(ref).
+        w, x, y, z = ref[0], -ref[1], -ref[2], -ref[3]
+        left = np.array([[w, -x, -y, -z], [x, w, -z, y], [y, z, w, -x], [z, -y, x, w]])
+        rel = qlog(q @ left.T)
+    else:
+        rel = qlog(qmul(qconj(ref), q))
     out: FloatArray = rel @ (np.asarray(axis, dtype=float) / np.linalg.norm(axis))
     return out

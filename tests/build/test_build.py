@@ -82,6 +82,9 @@ def test_bundled_dataset_matches_a_fresh_build_of_its_first_subject(tmp_path: Pa
         for i, digest in enumerate(cloud.table["source_sha256"]):
             j = by_hash[digest]  # the same C3D file (the recorder is deterministic)
             for variant, records in cloud.dmps.items():
-                np.testing.assert_array_equal(
-                    records[i]["weights"], other.dmps[variant][j]["weights"], err_msg=str(key)
-                )
+                theirs = other.dmps[variant][j]
+                assert records[i].keys() == theirs.keys(), (key, variant)
+                for field_name, value in records[i].items():  # weights and fit errors alike
+                    np.testing.assert_array_equal(
+                        value, theirs[field_name], err_msg=f"{key} {variant} {field_name}"
+                    )

@@ -7,6 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from dmpbank.dmp import RhythmicDMP, estimate_period
+from dmpbank.dmp._system import grid_response
 from dmpbank.errors import InputError
 
 ANCHOR = np.array([-0.55, 0.0, 0.25])
@@ -83,7 +84,20 @@ def test_rollout_matches_solve_ivp() -> None:
     )
     # The fitted anchor is within 2 mm of ANCHOR; roll out about the true one for the oracle.
     out = dmp.rollout(t, anchor=ANCHOR, start=start)
-    assert np.abs(ref.y[:3].T - out).max() < 2e-5  # 0.02 mm, from rest into a fast rhythm
+    # The closed form (Fourier series of the forcing through the frequency response) is exact:
+    # what is left is the oracle's own tolerance.
+    assert np.abs(ref.y[:3].T - out).max() < 1e-9
+    # The integrated path (first-order hold, used for a fade-in or when the kernels have no
+    # short Fourier series) stays within 0.02 mm, from rest into a fast rhythm.
+    integrated = grid_response(
+        dmp.alpha_z,
+        dmp.beta_z,
+        (t - t[0]) / tau,
+        lambda phi: dmp.basis.features(phi) @ dmp.weights_,
+        substeps=dmp.substeps,
+    )
+    e = integrated.free[:, 0, :1] * (start - ANCHOR) + integrated.forced[:, 0, :]
+    assert np.abs(ref.y[:3].T - (ANCHOR + e)).max() < 2e-5
 
 
 def test_anchor_amplitude_and_batch() -> None:
@@ -156,6 +170,7 @@ def test_onset_fades_in_from_rest_and_matches_solve_ivp() -> None:
     assert np.linalg.norm(acc[0]) < 1e-6
     steady = dmp.rollout(t, anchor=ANCHOR)
     n = int(4 * onset * 60)
-    np.testing.assert_allclose(pos[n:], steady[n:], atol=1e-6)
+    # only the faded part is integrated: its error dies out with the spring
+    np.testing.assert_allclose(pos[n:], steady[n:], atol=1e-12)
     with pytest.raises(InputError, match="needs a start"):
         dmp.rollout(t, onset_s=0.5)

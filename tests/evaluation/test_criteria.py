@@ -74,3 +74,27 @@ def test_screwing_criteria() -> None:
     drift[0, 100:, 0] += 0.02
     held, _ = judge_screwing(drift, quat, np.tile(screw, (3, 1)), 60.0, period, 1.0)
     assert held.tolist() == [False, True, True]
+
+
+def test_hammering_strikes_judged_as_brute_force() -> None:
+    """Every strike's lowest point measured one by one vs the judge's gathered measurement."""
+    from dmpbank.evaluation import strike_points
+    from dmpbank.evaluation._criteria import GOAL_TOLERANCE_M
+
+    rng = np.random.default_rng(7)
+    t = np.arange(200) / 60
+    nails = rng.uniform(WORKSPACE_MIN + 0.05, WORKSPACE_MAX - 0.1, (60, 3))
+    lift = 0.04 * (1 - np.cos(2 * np.pi * t / 0.5))
+    pos = nails[:, None, :] + np.stack([0 * t, 0 * t, lift], 1)[None]
+    pos[:, :, :2] += rng.normal(0, 0.008, (60, 1, 2))  # some miss by more than 15 mm
+    pos[::7] += 0.3  # a few leave the box
+    inside, ok = judge_hammering(pos, nails, 60.0, 0.5)
+    strikes = strike_points(pos, 60.0, 0.5)
+    expected = [
+        len(s) > 0 and bool(np.all(np.linalg.norm(s - n, axis=1) < GOAL_TOLERANCE_M))
+        for s, n in zip(strikes, nails, strict=True)
+    ]
+    assert ok.tolist() == expected and 0 < sum(expected) < 60
+    assert inside.tolist() == [
+        bool(np.all((p >= WORKSPACE_MIN) & (p <= WORKSPACE_MAX))) for p in pos
+    ]

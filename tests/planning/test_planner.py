@@ -120,3 +120,80 @@ def test_inside_workspace_is_closed_with_tolerance() -> None:
     assert inside_workspace(box)[0]
     assert not inside_workspace(box + np.array([0, 0, 1e-6]))[0]
     assert inside_workspace(box + np.array([0, 0, 5e-10]))[0]
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    layout=st.sampled_from(["c", "time-major", "broadcast"]),
+    seed=st.integers(0, 2**16),
+    margin=st.floats(-0.01, 0.01),
+)
+def test_inside_workspace_is_the_same_in_every_memory_layout(layout, seed, margin) -> None:
+    """Brute force (every sample against the box) vs the fast path of each layout."""
+    rng = np.random.default_rng(seed)
+    lo, hi = WORKSPACE_MIN - margin, WORKSPACE_MAX + margin
+    if layout == "broadcast":  # a pose held in place (screwing), stride 0 along time
+        pos = np.broadcast_to(rng.uniform(lo, hi, (30, 1, 3)), (30, 50, 3))
+    else:
+        pos = rng.uniform(lo, hi, (50, 30, 3)).transpose(1, 0, 2)  # time-major memory
+        if layout == "c":
+            pos = np.ascontiguousarray(pos)
+    brute = np.array(
+        [
+            all(
+                np.all(p >= WORKSPACE_MIN - 1e-9) and np.all(p <= WORKSPACE_MAX + 1e-9)
+                for p in traj
+            )
+            for traj in pos
+        ]
+    )
+    np.testing.assert_array_equal(inside_workspace(pos), brute)
+
+
+@pytest.mark.parametrize(
+    ("task", "sub"), [("handling-goods", "moving"), ("hammering", "hammering")]
+)
+def test_batch_without_derivatives_gives_the_same_positions(memory_dataset, task, sub) -> None:
+    planner = Planner(memory_dataset)
+    rng = np.random.default_rng(0)
+    targets = rng.uniform(WORKSPACE_MIN, WORKSPACE_MAX, (40, 3))
+    starts = P0 if sub == "moving" else targets
+    full = planner.batch(task, sub, targets, starts, "paper")
+    light = planner.batch(task, sub, targets, starts, "paper", derivatives=False)
+    for a, b in zip(full.groups, light.groups, strict=True):
+        np.testing.assert_array_equal(a.indices, b.indices)
+        np.testing.assert_allclose(a.position, b.position, atol=1e-15)
+        assert a.velocity is not None and b.velocity is None and b.acceleration is None
+        # Positions come out in the robot frame straight from the superposition: they are the
+        # shoulder-frame rollout mapped afterwards.
+        idx = planner.index(task, sub)
+        f = planner.frame
+        if sub == "moving":
+            dmp = idx.dmp("paper", a.record)
+            ref = f.to_robot(
+                dmp.rollout(f.to_shoulder(targets[a.indices]), start=f.to_shoulder(P0))
+            )
+        else:
+            dmp = idx.dmp("position-paper", a.record)
+            anchors = f.to_shoulder(targets[a.indices]) + dmp.anchor_ - idx.cloud.keys()[a.record]
+            ref = f.to_robot(
+                dmp.rollout(dmp.t_, anchor=anchors, start=f.to_shoulder(targets[a.indices]))
+            )
+        np.testing.assert_allclose(b.position, ref, atol=1e-12)
+
+
+def test_rhythmic_orientation_is_computed_on_demand(memory_dataset) -> None:
+    from dmpbank.rotations import qmul, quat_to_rpy, rpy_to_quat
+
+    planner = Planner(memory_dataset)
+    idx = planner.index("screwing", "screwing")
+    screws = np.array([[-0.55, -0.2, 0.1], [-0.6, 0.1, 0.3]])
+    batch = planner.batch("screwing", "screwing", screws, screws, "paper", derivatives=False)
+    g = batch.groups[0]
+    assert ("rpy-cycle", g.record) not in idx.cache  # nothing computed yet
+    dmp = idx.dmp("rpy-paper", g.record)
+    expected = qmul(planner.frame.rotation_quat_wxyz(), rpy_to_quat(dmp.rollout(dmp.t_)))
+    assert g.quaternion is not None and g.rpy is not None
+    np.testing.assert_allclose(g.quaternion, np.broadcast_to(expected, g.quaternion.shape))
+    np.testing.assert_allclose(g.rpy[0], quat_to_rpy(expected))
+    assert ("rpy-cycle", g.record) in idx.cache

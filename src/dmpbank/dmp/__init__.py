@@ -16,17 +16,36 @@ RhythmicQuaternionDMP  periodic unit-quaternion orientation DMP
 Functions
 ---------
 estimate_period        fundamental period of a demonstration
+clear_caches           forget the per-grid responses and Fourier series shared by all DMPs
 
 Presets
 -------
 PAPER_PRESET           the paper's meta-parameters (``preset="paper"``)
 """
 
-from dmpbank.dmp._basis import IllConditionedWarning
+from dmpbank.dmp._base import _VALIDATED
+from dmpbank.dmp._basis import IllConditionedWarning, _fourier_features
 from dmpbank.dmp._discrete import DegenerateDemoWarning, DiscreteDMP
 from dmpbank.dmp._params import PAPER_PRESET
 from dmpbank.dmp._quaternion import QuaternionDMP, RhythmicQuaternionDMP, limit_cycles
 from dmpbank.dmp._rhythmic import RhythmicDMP, estimate_period
+from dmpbank.dmp._system import foh_step, shared_features
+
+
+def clear_caches() -> None:
+    """Forget the computations shared by all DMP objects of the process.
+
+    Discrete DMPs share their kernels' values per time grid (``_system.shared_features``),
+    rhythmic DMPs the Fourier series of their kernels (``VonMisesBasis.fourier``); the
+    first-order-hold matrices of each grid step (``_system.foh_step``) and the validation of
+    each meta-parameter set are kept too. Each DMP object also keeps its own responses per
+    grid. Clear before timing a cold start; results do not depend on it.
+    """
+    shared_features.cache_clear()
+    _fourier_features.cache_clear()
+    foh_step.cache_clear()
+    _VALIDATED.clear()
+
 
 __all__ = [
     "PAPER_PRESET",
@@ -36,6 +55,7 @@ __all__ = [
     "QuaternionDMP",
     "RhythmicDMP",
     "RhythmicQuaternionDMP",
+    "clear_caches",
     "estimate_period",
     "limit_cycles",
 ]

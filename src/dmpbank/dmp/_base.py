@@ -40,6 +40,10 @@ _CHOICES: dict[str, tuple[str, ...]] = {
 }
 
 
+#: Meta-parameter sets already validated, keyed by class and keywords (values are the attributes).
+_VALIDATED: dict[tuple[Any, ...], dict[str, Any]] = {}
+
+
 def check_count(value: int, name: str) -> int:
     """A positive integer, or an InputError naming ``name``."""
     if int(value) != value or value < 1:
@@ -64,6 +68,22 @@ class Primitive:
     sigma: float
 
     def _setup(self, n_basis: int, preset: str | None, **given: Any) -> None:
+        try:
+            key: tuple[Any, ...] | None = (type(self), n_basis, preset, *sorted(given.items()))
+            hash(key)
+        except TypeError:  # an unhashable value: validate it below, it is not kept
+            key = None
+        known = _VALIDATED.get(key) if key is not None else None
+        if known is not None:  # a dataset's records repeat a few meta-parameter sets
+            self.__dict__.update(known)
+            return
+        self._validate(n_basis, preset, **given)
+        if key is not None:
+            if len(_VALIDATED) >= 256:
+                _VALIDATED.clear()
+            _VALIDATED[key] = {name: getattr(self, name) for name in (*self.META, "preset")}
+
+    def _validate(self, n_basis: int, preset: str | None, **given: Any) -> None:
         if int(n_basis) != n_basis or n_basis < self.MIN_BASIS:
             raise InputError(f"n_basis must be an integer >= {self.MIN_BASIS}, got {n_basis!r}")
         self.n_basis = int(n_basis)

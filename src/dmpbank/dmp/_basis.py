@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Literal
 
 import numpy as np
@@ -152,6 +153,44 @@ class VonMisesBasis:
     def features(self, phi: FloatArray) -> FloatArray:
         """Regression features ``psi_i / sum(psi)``, shape (n_steps, n_basis)."""
         return _softmax_rows(self.log_activations(phi))
+
+    def fourier(self) -> NDArray[np.complex128] | None:
+        """One-sided Fourier series of the features, shape (n_harmonics, n_basis), or None.
+
+        ``features(phi) = Re(sum_k F[k] exp(i k phi))`` for every phase angle ``phi`` (``F[0]``
+        real, ``F[k]`` twice the two-sided coefficient for ``k >= 1``), to 1e-14 of the
+        largest coefficient: the features are smooth and 2 pi periodic, so their coefficients
+        decay faster than exponentially. The series is sampled by an FFT whose size doubles
+        until its upper half has decayed below that tolerance, then truncated after the last
+        harmonic above it. None when more than :data:`MAX_HARMONICS` harmonics would be needed
+        (kernels far narrower than their spacing, such as ``width_domain="radians"`` with the
+        paper's sigma). Computed once per kernel set (cached).
+        """
+        return _fourier_features(self)
+
+
+#: Largest Fourier series :meth:`VonMisesBasis.fourier` returns.
+MAX_HARMONICS = 2048
+#: Relative size below which a Fourier coefficient of the features counts as zero.
+FOURIER_TOL = 1e-14
+
+
+@lru_cache(maxsize=64)
+def _fourier_features(basis: VonMisesBasis) -> NDArray[np.complex128] | None:
+    size = 64
+    while size <= 2 * MAX_HARMONICS:
+        phi = 2.0 * np.pi * np.arange(size) / size
+        coef = np.fft.rfft(basis.features(phi), axis=0) / size  # two-sided c_k, k = 0..size/2
+        mag = np.abs(coef).max(axis=1)
+        tol = FOURIER_TOL * mag.max()
+        if mag[size // 4 :].max() <= tol:
+            n_harmonics = int(np.flatnonzero(mag > tol)[-1]) + 1
+            out = 2.0 * coef[:n_harmonics]
+            out[0] = coef[0].real
+            out.flags.writeable = False
+            return out
+        size *= 2
+    return None
 
 
 def check_conditioning(

@@ -12,13 +12,20 @@ from dmpbank.dmp._base import Primitive
 from dmpbank.dmp._basis import GaussianBasis, check_conditioning
 from dmpbank.dmp._learn import fit_weights
 from dmpbank.dmp._scaling import classic_factors, robust_maps
-from dmpbank.dmp._system import GridResponse, assemble, demo_derivatives, grid_response
+from dmpbank.dmp._system import (
+    GridResponse,
+    assemble,
+    demo_derivatives,
+    grid_response,
+    shared_features,
+)
 from dmpbank.dmp._validate import (
     as_demos,
     as_points,
     as_time,
+    as_transform,
     check_fitted,
-    check_positive,
+    uniform_grid,
 )
 from dmpbank.errors import InputError
 
@@ -287,7 +294,7 @@ class DiscreteDMP(Primitive):
                 self.alpha_z,
                 self.beta_z,
                 (t - t[0]) / (t[-1] - t[0]),
-                lambda s: basis.features(s) @ weights,
+                lambda s: shared_features(basis, s.tobytes()) @ weights,
                 substeps=self.substeps,
             )
             if len(self._cache) > 8:
@@ -303,15 +310,28 @@ class DiscreteDMP(Primitive):
         t: Any = ...,
         *,
         derivatives: Literal[False] = ...,
+        transform: Any = ...,
     ) -> FloatArray: ...
 
     @overload
     def rollout(
-        self, goal: Any, start: Any = ..., t: Any = ..., *, derivatives: Literal[True]
+        self,
+        goal: Any,
+        start: Any = ...,
+        t: Any = ...,
+        *,
+        derivatives: Literal[True],
+        transform: Any = ...,
     ) -> Derivatives: ...
 
     def rollout(
-        self, goal: Any, start: Any = None, t: Any = None, *, derivatives: bool = False
+        self,
+        goal: Any,
+        start: Any = None,
+        t: Any = None,
+        *,
+        derivatives: bool = False,
+        transform: Any = None,
     ) -> FloatArray | Derivatives:
         """Integrate the DMP to one or many goals.
 
@@ -325,6 +345,10 @@ class DiscreteDMP(Primitive):
             Output time grid; its span is the new ``tau``. The demonstrated grid by default.
         derivatives : bool
             Also return velocity and acceleration.
+        transform : (array_like (n_dims, n_dims), array_like (n_dims,)), optional
+            An affine map ``y -> R y + p`` applied to the output (e.g. into a robot's frame;
+            velocities and accelerations map by ``R``). Goals and starts stay in the DMP's
+            frame. Folded into the superposition, so it costs nothing per sample.
 
         Returns
         -------
@@ -345,13 +369,11 @@ class DiscreteDMP(Primitive):
                 f"start has {len(starts)} rows and goal has {len(goals)}; they must broadcast"
             )
         n = max(len(starts), len(goals))
-        goals = np.broadcast_to(goals, (n, n_dims))
-        starts = np.broadcast_to(starts, (n, n_dims))
-        grid = self.t_ if t is None else as_time(t)
+        grid = self.t_ if (t is None or t is self.t_) else as_time(t)
         tau = float(grid[-1] - grid[0])
         resp = self._response(grid)
 
-        d_new = goals - starts
+        d_new = np.broadcast_to(goals - starts, (n, n_dims))
         d_ref = self.goal_ - self.start_
         if self.formulation == "classic":
             k = classic_factors(d_ref, d_new)  # (n, d)
@@ -364,8 +386,20 @@ class DiscreteDMP(Primitive):
                 extent=self.extent_,
                 closed_tol=self.closed_tol,
             ).transpose(0, 2, 1)
-        coef = np.concatenate([goals[:, None, :], -d_new[:, None, :], maps_t], axis=1)
-        out = assemble(resp, coef, self.alpha_z, self.beta_z, tau, derivatives)
+        # C_j = [g_j; -(g_j - y0_j); M_j^T] (see assemble)
+        coef = np.empty((n, 2 + n_dims, n_dims))
+        coef[:, 0] = goals
+        coef[:, 1] = -d_new
+        coef[:, 2:] = maps_t
+        out = assemble(
+            resp,
+            coef,
+            self.alpha_z,
+            self.beta_z,
+            tau,
+            derivatives,
+            as_transform(transform, n_dims),
+        )
         if not (single_goal and single_start):
             return out
         if isinstance(out, tuple):
@@ -417,8 +451,7 @@ class DiscreteDMP(Primitive):
             if "t" in arrays:
                 t = as_time(arrays["t"])
             else:
-                t0, tau = float(arrays["t0"]), check_positive(arrays["tau"], "tau")
-                t = as_time(np.linspace(t0, t0 + tau, int(arrays["n_steps"])))
+                t = uniform_grid(arrays["t0"], arrays["tau"], arrays["n_steps"])
         except KeyError as exc:
             raise InputError(f"DMP record is missing the field {exc.args[0]!r}") from None
         dmp.weights_ = weights

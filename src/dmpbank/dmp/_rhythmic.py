@@ -11,13 +11,22 @@ from scipy.optimize import minimize_scalar
 from dmpbank.dmp._base import RHYTHMIC_META, Primitive
 from dmpbank.dmp._basis import VonMisesBasis, check_conditioning
 from dmpbank.dmp._learn import fit_weights
-from dmpbank.dmp._system import GridResponse, assemble, demo_derivatives, grid_response
+from dmpbank.dmp._system import (
+    PeriodicResponse,
+    Response,
+    assemble,
+    demo_derivatives,
+    faded_periodic_response,
+    grid_response,
+)
 from dmpbank.dmp._validate import (
     as_demos,
     as_points,
     as_time,
+    as_transform,
     check_fitted,
     check_positive,
+    uniform_grid,
 )
 from dmpbank.errors import InputError
 
@@ -190,7 +199,7 @@ class RhythmicDMP(Primitive):
             substeps=substeps,
         )
         self.weights_: FloatArray | None = None
-        self._cache: dict[tuple[bytes, bool, float], GridResponse] = {}
+        self._cache: dict[tuple[bytes, bool, float], Response] = {}
 
     @property
     def basis(self) -> VonMisesBasis:
@@ -278,24 +287,44 @@ class RhythmicDMP(Primitive):
             raise InputError(f"onset_s must be a finite non-negative number, got {onset_s!r}")
         return value / self.tau_
 
-    def _response(self, t: FloatArray, steady: bool, onset: float = 0.0) -> GridResponse:
+    def _response(self, t: FloatArray, steady: bool, onset: float = 0.0) -> Response:
         key = (t.tobytes(), steady, onset)
         resp = self._cache.get(key)
         if resp is None:
             assert self.weights_ is not None
             weights = self.weights_
             basis = self.basis
-            # One period of warm-up from rest puts the state at t[0] on the limit cycle: the
-            # transient decays as exp(-sqrt(alpha_z beta_z) phi), ~5e-28 after 2 pi.
-            resp = grid_response(
-                self.alpha_z,
-                self.beta_z,
-                (t - t[0]) / self.tau_,
-                lambda phi: basis.features(phi) @ weights,
-                substeps=self.substeps,
-                warmup=2.0 * np.pi if steady else 0.0,
-                onset=onset,
-            )
+            phase = (t - t[0]) / self.tau_
+            series = basis.fourier()
+            if series is not None and onset == 0:
+                # A periodic forcing: the exact response from its Fourier series.
+                resp = PeriodicResponse(
+                    self.alpha_z, self.beta_z, phase, series @ weights, steady=steady
+                )
+            elif series is not None:
+                # Faded in: exact, but for the part the fade removes (integrated).
+                resp = faded_periodic_response(
+                    self.alpha_z,
+                    self.beta_z,
+                    phase,
+                    series @ weights,
+                    lambda phi: basis.features(phi) @ weights,
+                    substeps=self.substeps,
+                    onset=onset,
+                )
+            else:
+                # Kernels too narrow for a short Fourier series: integrate.
+                # One period of warm-up from rest puts the state at t[0] on the limit cycle:
+                # the transient decays as exp(-sqrt(alpha_z beta_z) phi), ~5e-28 after 2 pi.
+                resp = grid_response(
+                    self.alpha_z,
+                    self.beta_z,
+                    phase,
+                    lambda phi: basis.features(phi) @ weights,
+                    substeps=self.substeps,
+                    warmup=2.0 * np.pi if steady else 0.0,
+                    onset=onset,
+                )
             if len(self._cache) > 8:
                 self._cache.clear()
             self._cache[key] = resp
@@ -311,6 +340,7 @@ class RhythmicDMP(Primitive):
         amplitude: float = ...,
         derivatives: Literal[False] = ...,
         onset_s: float = ...,
+        transform: Any = ...,
     ) -> FloatArray: ...
 
     @overload
@@ -323,6 +353,7 @@ class RhythmicDMP(Primitive):
         amplitude: float = ...,
         derivatives: Literal[True],
         onset_s: float = ...,
+        transform: Any = ...,
     ) -> Derivatives: ...
 
     def rollout(
@@ -334,6 +365,7 @@ class RhythmicDMP(Primitive):
         amplitude: float = 1.0,
         derivatives: bool = False,
         onset_s: float = 0.0,
+        transform: Any = None,
     ) -> FloatArray | Derivatives:
         """Integrate the oscillation for any number of periods.
 
@@ -356,6 +388,9 @@ class RhythmicDMP(Primitive):
             smoothly from 0 and the centre moves smoothly from the start to the anchor), so the
             motion leaves the start without a jump in acceleration. 0 (the paper's) starts the
             full forcing at once.
+        transform : (array_like (n_dims, n_dims), array_like (n_dims,)), optional
+            An affine map ``y -> R y + p`` applied to the output, as for
+            :meth:`DiscreteDMP.rollout <dmpbank.dmp.DiscreteDMP.rollout>`.
 
         Returns
         -------
@@ -364,7 +399,7 @@ class RhythmicDMP(Primitive):
         """
         check_fitted(self)
         n_dims = self.n_dims
-        grid = self.t_ if t is None else as_time(t)
+        grid = self.t_ if (t is None or t is self.t_) else as_time(t)
         anchors, single_a = (
             (self.anchor_[None], True) if anchor is None else as_points(anchor, n_dims, "anchor")
         )
@@ -380,24 +415,26 @@ class RhythmicDMP(Primitive):
         r = float(amplitude)
         if not np.isfinite(r):
             raise InputError(f"amplitude must be finite, got {amplitude!r}")
-        n = max(len(starts), len(anchors))
-        anchors = np.broadcast_to(anchors, (n, n_dims))
-        e0 = np.zeros((n, n_dims)) if steady else np.broadcast_to(starts, (n, n_dims)) - anchors
         onset = self._onset(onset_s)
         if onset > 0 and steady:
             raise InputError(
                 "onset_s needs a start (without one the rollout is on the limit cycle)"
             )
         resp = self._response(grid, steady, onset)
-        coef = np.concatenate(
-            [
-                anchors[:, None, :],
-                e0[:, None, :],
-                np.broadcast_to(r * np.eye(n_dims), (n, n_dims, n_dims)),
-            ],
-            axis=1,
+        # C_j = [anchor_j; e0_j; r I] (see assemble)
+        coef = np.empty((max(len(starts), len(anchors)), 2 + n_dims, n_dims))
+        coef[:, 0] = anchors
+        coef[:, 1] = 0.0 if steady else starts - anchors
+        coef[:, 2:] = r * np.eye(n_dims)
+        out = assemble(
+            resp,
+            coef,
+            self.alpha_z,
+            self.beta_z,
+            self.tau_,
+            derivatives,
+            as_transform(transform, n_dims),
         )
-        out = assemble(resp, coef, self.alpha_z, self.beta_z, self.tau_, derivatives)
         if not (single_a and single_s):
             return out
         if isinstance(out, tuple):
@@ -442,7 +479,7 @@ class RhythmicDMP(Primitive):
             start, _ = as_points(arrays["start"], n_dims, "start")
             period = check_positive(arrays["period_s"], "period_s")
             t0 = float(arrays["t0"])
-            t = as_time(np.linspace(t0, t0 + float(arrays["tau_demo"]), int(arrays["n_steps"])))
+            t = uniform_grid(t0, arrays["tau_demo"], arrays["n_steps"])
         except KeyError as exc:
             raise InputError(f"DMP record is missing the field {exc.args[0]!r}") from None
         dmp.weights_ = weights

@@ -22,6 +22,8 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property, lru_cache
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,18 +32,33 @@ from scipy.signal import lfilter
 
 __all__ = [
     "GridResponse",
+    "PeriodicResponse",
     "assemble",
     "demo_derivatives",
+    "faded_periodic_response",
     "foh_step",
     "free_response",
     "grid_response",
+    "harmonics",
+    "is_uniform",
     "refine",
+    "shared_features",
     "simulate",
+    "terms_needed",
 ]
 
 FloatArray = NDArray[np.float64]
 
 
+def is_uniform(s: FloatArray, rtol: float = 1e-9) -> bool:
+    """Whether the steps of ``s`` (n_steps,) are equal to ``rtol`` of the first one."""
+    if len(s) < 2:
+        return False
+    steps = np.diff(s)
+    return bool(steps.max() - steps.min() <= rtol * abs(steps[0]))
+
+
+@lru_cache(maxsize=256)
 def foh_step(alpha_z: float, beta_z: float, h: float) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Exact first-order-hold step of the transformation system.
 
@@ -62,6 +79,7 @@ def foh_step(alpha_z: float, beta_z: float, h: float) -> tuple[FloatArray, Float
     -------
     phi : ndarray, shape (2, 2)
         State transition: ``x[k+1] = phi @ x[k] + g0 * f[k] + g1 * f[k+1]`` with ``x = (e, v)``.
+        Read-only (the steps are cached per ``(alpha_z, beta_z, h)``).
     g0, g1 : ndarray, shape (2,)
         Input gains of the forcing at the start and at the end of the step.
     """
@@ -73,7 +91,10 @@ def foh_step(alpha_z: float, beta_z: float, h: float) -> tuple[FloatArray, Float
     inner = np.linalg.solve(a, h * phi - np.linalg.solve(a, phi - eye))
     j1 = h * j0 - inner @ b
     g1 = j1 / h
-    return phi, j0 - g1, g1
+    g0 = j0 - g1
+    for arr in (phi, g0, g1):  # cached: shared by every grid with this step
+        arr.flags.writeable = False
+    return phi, g0, g1
 
 
 def _system_matrix(alpha_z: float, beta_z: float) -> FloatArray:
@@ -133,7 +154,7 @@ def simulate(
     """
     n_steps, n_cols = forcing.shape
     steps = np.diff(s)
-    uniform = n_steps > 1 and np.allclose(steps, steps[0], rtol=1e-9, atol=0.0)
+    uniform = is_uniform(s)
     powers = free_response(alpha_z, beta_z, s) if (uniform or x0 is not None) else None
     if uniform:
         assert powers is not None
@@ -164,12 +185,14 @@ def _forced_lfilter(
     den = np.array([1.0, -np.trace(phi), np.linalg.det(phi)])
     # adj(zI - phi) = I z + [[-p11, p01], [p10, -p00]]
     adj_1 = np.array([[-phi[1, 1], phi[0, 1]], [phi[1, 0], -phi[0, 0]]])
-    out = np.empty((forcing.shape[0], 2, forcing.shape[1]))
+    out = np.empty((forcing.shape[1], 2, forcing.shape[0]))  # time last: lfilter runs along
+    by_column = np.ascontiguousarray(forcing.T)  # contiguous rows, several times faster
     for i in range(2):
         num = np.array([g1[i], g0[i] + adj_1[i] @ g1, adj_1[i] @ g0])
-        out[:, i, :] = lfilter(num, den, forcing, axis=0)
-    out -= (powers @ g1)[:, :, None] * forcing[0][None, None, :]
-    return out
+        out[:, i, :] = lfilter(num, den, by_column, axis=-1)
+    result = out.transpose(2, 1, 0)
+    result -= (powers @ g1)[:, :, None] * forcing[0][None, None, :]
+    return result
 
 
 @dataclass(frozen=True)
@@ -209,6 +232,16 @@ class GridResponse:
             forced=simulate(alpha_z, beta_z, s, forcing),
             forcing=forcing,
         )
+
+    @cached_property
+    def position_rows(self) -> FloatArray:
+        """``B(k) = [1, free_e(k), forced_e(k, :)]``, shape (n_steps, 2 + n_cols) (see
+        :func:`assemble`); computed once per response."""
+        rows = np.empty((len(self.s), 2 + self.forced.shape[2]))
+        rows[:, 0] = 1.0
+        rows[:, 1] = self.free[:, 0, 0]
+        rows[:, 2:] = self.forced[:, 0, :]
+        return rows
 
     def every(self, step: int, first: int = 0) -> GridResponse:
         """The responses at samples ``first, first + step, ...`` (after a refined integration)."""
@@ -312,34 +345,289 @@ def grid_response(
     forcing = profile(fine)
     if onset <= 0:
         return GridResponse.compute(alpha_z, beta_z, fine, forcing).every(substeps, first=n_warm)
-    x = np.clip((fine - fine[0]) / onset, 0.0, 1.0)
-    envelope = x**3 * (10.0 - 15.0 * x + 6.0 * x**2)
+    envelope = _fade_in(fine, onset)
     forcing = forcing * envelope[:, None]
-    pull = alpha_z * beta_z * (1.0 - envelope)
-    free = free_response(alpha_z, beta_z, fine)
-    free[:, :, 0] += simulate(alpha_z, beta_z, fine, pull[:, None])[:, :, 0]
+    free, pull = _faded_free(alpha_z, beta_z, fine, envelope)
     full = GridResponse(fine, free, simulate(alpha_z, beta_z, fine, forcing), forcing, pull)
     return full.every(substeps, first=n_warm)
 
 
+def _fade_in(s: FloatArray, onset: float) -> FloatArray:
+    """The fade-in envelope ``m(s) = smootherstep((s - s[0]) / onset)``, shape (n_steps,)."""
+    x = np.clip((s - s[0]) / onset, 0.0, 1.0)
+    out: FloatArray = x**3 * (10.0 - 15.0 * x + 6.0 * x**2)
+    return out
+
+
+def _faded_free(
+    alpha_z: float, beta_z: float, s: FloatArray, envelope: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Free response with the moving attractor of a fade-in folded in, and that input."""
+    pull = alpha_z * beta_z * (1.0 - envelope)
+    free = free_response(alpha_z, beta_z, s)
+    free[:, :, 0] += simulate(alpha_z, beta_z, s, pull[:, None])[:, :, 0]
+    return free, pull
+
+
+def faded_periodic_response(
+    alpha_z: float,
+    beta_z: float,
+    s: FloatArray,
+    series: NDArray[np.complex128],
+    profile: Callable[[FloatArray], FloatArray],
+    *,
+    substeps: int,
+    onset: float,
+) -> GridResponse:
+    """:func:`grid_response` with ``onset`` for a periodic forcing, exact once faded in.
+
+    The faded forcing ``m f`` is ``f`` minus ``(1 - m) f``: the response to ``f`` from rest is
+    the closed form of :class:`PeriodicResponse`; only the part the fade removes, which is zero
+    after the onset, is integrated (first-order hold on the refined grid, and only the kernels
+    within the onset are evaluated). Its discretisation error stops growing at the onset and
+    then decays with the spring, so the motion settles on the exact limit cycle.
+
+    Parameters
+    ----------
+    alpha_z, beta_z : float
+    s : ndarray, shape (n_steps,)
+        Output grid, scaled time.
+    series : ndarray of complex, shape (n_harmonics, n_cols)
+        Fourier series of the forcing (as :class:`PeriodicResponse`).
+    profile : callable
+        The same forcing, ``(n,) -> (n, n_cols)``.
+    substeps : int
+    onset : float
+        Scaled time of the fade-in, > 0.
+    """
+    exact = PeriodicResponse(alpha_z, beta_z, s, series, steady=False)
+    fine = refine(s, substeps)
+    envelope = _fade_in(fine, onset)
+    removed = np.zeros((len(fine), series.shape[1]))
+    fading = np.flatnonzero(envelope < 1.0)
+    removed[fading] = (1.0 - envelope[fading, None]) * profile(fine[fading])
+    free, pull = _faded_free(alpha_z, beta_z, fine, envelope)
+    part = GridResponse(fine, free, simulate(alpha_z, beta_z, fine, removed), removed, pull)
+    part = part.every(substeps)
+    return GridResponse(
+        s,
+        part.free,
+        exact.forced - part.forced,
+        exact.forcing - part.forcing,
+        part.free_input,
+    )
+
+
+class _Basis(Protocol):
+    def features(self, s: FloatArray) -> FloatArray: ...
+
+
+@lru_cache(maxsize=128)
+def shared_features(basis: _Basis, grid: bytes) -> FloatArray:
+    """``basis.features(s)`` for ``s = np.frombuffer(grid)``, computed once per grid.
+
+    Every record with the same kernels and normalised grid (for a discrete DMP: the same
+    number of samples) shares the kernel evaluations, the costly part of a response; cached
+    (128 grids; clear with :func:`dmpbank.dmp.clear_caches`). Read-only. (Sharing the whole
+    response to each kernel instead, and weighting it per record, integrates 50 columns per
+    grid instead of 3 per record: slower here, where most grids serve one or two records.)
+
+    Parameters
+    ----------
+    basis : hashable object with ``features(s) -> (n, n_basis)``
+    grid : bytes
+        ``s.tobytes()`` of a float64 array.
+
+    Returns
+    -------
+    features : ndarray, shape (n, n_basis)
+    """
+    out = basis.features(np.frombuffer(grid, dtype=np.float64))
+    out.flags.writeable = False
+    return out
+
+
+#: Fourier sums stop where the terms left out add up to at most this fraction of the sum of
+#: all the terms' magnitudes (a bound on the truncation error of every sample).
+SERIES_TOL = 1e-14
+
+
+def terms_needed(coef: NDArray[np.complex128]) -> int:
+    """How many leading terms of a Fourier series keep its truncation error within
+    :data:`SERIES_TOL` (relative to the sum of the magnitudes of all its terms).
+
+    Parameters
+    ----------
+    coef : ndarray of complex, shape (n_harmonics, n_cols)
+    """
+    mag = np.abs(coef).max(axis=1)
+    tail = np.cumsum(mag[::-1])[::-1]  # tail[k] = sum of the magnitudes from harmonic k on
+    small = np.flatnonzero(tail <= SERIES_TOL * tail[0])
+    return int(small[0]) if small.size else len(mag)
+
+
+def harmonics(s: FloatArray, n_harmonics: int) -> NDArray[np.complex128]:
+    """``exp(i k s_j)`` for ``k = 0 .. n_harmonics - 1``, shape (n_steps, n_harmonics).
+
+    On a uniform grid, ``s_j = s_0 + j h``, the rows are built by doubling: rows ``m .. 2m - 1``
+    are rows ``0 .. m - 1`` times ``exp(i k m h)`` (itself squared from the previous one), so
+    each entry costs one complex multiplication; the phase error stays near ``n_steps`` times
+    the rounding of one step (about 1e-13 for a few hundred samples).
+    Otherwise each entry is its own exponential.
+    """
+    k = np.arange(n_harmonics)
+    n = len(s)
+    if n < 3 or not is_uniform(s, 1e-12):
+        out: NDArray[np.complex128] = np.exp(1j * np.outer(s, k))
+        return out
+    h = (s[-1] - s[0]) / (n - 1)
+    rows = np.empty((n, n_harmonics), dtype=complex)
+    rows[0] = np.exp(1j * k * s[0])
+    step = np.exp(1j * k * h)  # exp(i k filled h), squared as `filled` doubles
+    filled = 1
+    while filled < n:
+        m = min(filled, n - filled)
+        np.multiply(rows[:m], step, out=rows[filled : filled + m])
+        filled += m
+        step *= step
+    return rows
+
+
+class PeriodicResponse:
+    """Responses to a 2 pi periodic forcing given by its Fourier series, in closed form.
+
+    With ``f(s) = Re(sum_k a_k exp(i k s))`` the limit cycle of the transformation system is
+    ``e(s) = Re(sum_k a_k H(k) exp(i k s))``, ``v = de/ds``, with the frequency response
+    ``H(k) = 1 / (alpha_z beta_z - k^2 + i alpha_z k)``: exact in continuous time, with no
+    integration grid and no hold. From rest at ``s[0]`` the response is the limit cycle minus
+    the free response of the limit cycle's state at ``s[0]``.
+
+    It has the attributes of :class:`GridResponse` (``s``, ``free``, ``forced``, ``forcing``,
+    ``free_input``, ``position_rows``), each evaluated on first use: positions need only the
+    sum for ``e``, so a rollout without derivatives never sums ``v`` or ``f`` over the grid.
+    Each sum keeps the leading terms whose neglected rest is within :data:`SERIES_TOL`
+    (:func:`terms_needed`; ``e`` converges faster than ``f``, by ``1 / k^2``).
+
+    Parameters
+    ----------
+    alpha_z, beta_z : float
+    s : ndarray, shape (n_steps,)
+        Output grid, scaled time (the phase angle in radians).
+    series : ndarray of complex, shape (n_harmonics, n_cols)
+        One-sided coefficients ``a_k`` (``a_0`` real).
+    steady : bool
+        True: the state is on the limit cycle at ``s[0]``; False: at rest there.
+    """
+
+    free_input = None
+
+    def __init__(
+        self,
+        alpha_z: float,
+        beta_z: float,
+        s: FloatArray,
+        series: NDArray[np.complex128],
+        *,
+        steady: bool,
+    ) -> None:
+        self.alpha_z, self.beta_z = float(alpha_z), float(beta_z)
+        self.s = s
+        self.steady = bool(steady)
+        self.series = series
+        k = np.arange(len(series))
+        gain = 1.0 / (self.alpha_z * self.beta_z - k**2 + 1j * self.alpha_z * k)
+        self._e_hat = series * gain[:, None]
+        self._v_hat = self._e_hat * (1j * k)[:, None]
+        self._rows: NDArray[np.complex128] | None = None
+
+    def _sum(self, coef: NDArray[np.complex128]) -> FloatArray:
+        """``Re(sum_k coef[k] exp(i k s_j))`` at every sample, shape (n_steps, n_cols)."""
+        n = terms_needed(coef)
+        rows = self._rows
+        if rows is None or rows.shape[1] < n:
+            # The first sum (positions) takes what it needs; a later one (derivatives, which
+            # converge more slowly) widens the matrix to the whole series at once.
+            rows = harmonics(self.s, n if rows is None else len(coef))
+            self._rows = rows
+        out: FloatArray = (rows[:, :n] @ coef[:n]).real
+        return out
+
+    @cached_property
+    def free(self) -> FloatArray:
+        """``expm(A (s_k - s_0))``, shape (n_steps, 2, 2)."""
+        return free_response(self.alpha_z, self.beta_z, self.s)
+
+    @cached_property
+    def _start_state(self) -> FloatArray:
+        """The limit cycle's ``(e, v)`` at ``s[0]``, shape (2, n_cols), from every term."""
+        first = np.exp(1j * np.arange(len(self.series)) * self.s[0])
+        return np.stack([(first @ self._e_hat).real, (first @ self._v_hat).real])
+
+    @cached_property
+    def _forced_e(self) -> FloatArray:
+        e = self._sum(self._e_hat)
+        if not self.steady:
+            e = e - self.free[:, 0, :] @ self._start_state
+        return e
+
+    @cached_property
+    def forced(self) -> FloatArray:
+        """State ``(e, v)`` under the forcing, shape (n_steps, 2, n_cols)."""
+        v = self._sum(self._v_hat)
+        if not self.steady:
+            v = v - self.free[:, 1, :] @ self._start_state
+        return np.stack([self._forced_e, v], axis=1)
+
+    @cached_property
+    def forcing(self) -> FloatArray:
+        """The forcing at the samples, shape (n_steps, n_cols)."""
+        return self._sum(self.series)
+
+    @cached_property
+    def position_rows(self) -> FloatArray:
+        """``[1, free_e, forced_e]`` as :attr:`GridResponse.position_rows`."""
+        e = self._forced_e
+        rows = np.empty((len(self.s), 2 + e.shape[1]))
+        rows[:, 0] = 1.0
+        rows[:, 1] = self.free[:, 0, 0]
+        rows[:, 2:] = e
+        return rows
+
+
+Response = GridResponse | PeriodicResponse
+
+
+def _superpose(rows: FloatArray, coef: FloatArray) -> FloatArray:
+    """``rows @ coef[j]`` for every ``j`` as one matrix product, shape (n, n_steps, n_dims).
+
+    The result is a view of a time-major array (n_steps, n, n_dims): one BLAS call instead of
+    ``n`` small ones, and reductions along time (the workspace test) run over contiguous rows.
+    """
+    n, n_rows, n_dims = coef.shape
+    flat = coef.transpose(1, 0, 2).reshape(n_rows, n * n_dims)
+    out: FloatArray = (rows @ flat).reshape(len(rows), n, n_dims).transpose(1, 0, 2)
+    return out
+
+
 def assemble(
-    resp: GridResponse,
+    resp: Response,
     coef: FloatArray,
     alpha_z: float,
     beta_z: float,
     tau: float,
     derivatives: bool,
+    transform: tuple[FloatArray, FloatArray] | None = None,
 ) -> FloatArray | tuple[FloatArray, FloatArray, FloatArray]:
     """Superpose the responses for many goals or anchors at once.
 
     Every output is linear in the goal ``g``, the initial error ``e0 = y0 - g`` and the map ``M``
     applied to the forcing profile: with the per-grid rows ``B(k) = [1, free_e(k), forced_e(k)]``
-    and the per-goal coefficients ``C_j = [g_j; e0_j; M_j^T]``, positions are the batched
-    product ``B @ C_j`` (and likewise for velocity and acceleration).
+    and the per-goal coefficients ``C_j = [g_j; e0_j; M_j^T]``, positions are the products
+    ``B @ C_j`` (and likewise for velocity and acceleration), computed as one matrix product.
 
     Parameters
     ----------
-    resp : GridResponse
+    resp : GridResponse or PeriodicResponse
         Responses on the output grid, ``n_cols == n_dims``.
     coef : ndarray, shape (n, 2 + n_dims, n_dims)
         ``C_j`` stacked.
@@ -347,21 +635,28 @@ def assemble(
         Gains and the temporal scale of the output grid.
     derivatives : bool
         Also return velocity and acceleration.
+    transform : (ndarray (n_dims, n_dims), ndarray (n_dims,)), optional
+        An affine map ``y -> R y + p`` of the output (velocities and accelerations map by
+        ``R``), folded into the coefficients: ``C_j R^T`` with ``p`` added to the goal row.
 
     Returns
     -------
     position : ndarray, shape (n, n_steps, n_dims)
+        A view of a time-major array (see :func:`_superpose`).
     velocity, acceleration : ndarray, same shape (with ``derivatives``)
     """
-    zeros = np.zeros((len(resp.s), 1))
-    b_e = np.concatenate([zeros, resp.free[:, 0, :1], resp.forced[:, 0, :]], axis=1)
-    b_y = b_e.copy()
-    b_y[:, 0] = 1.0
-    position: FloatArray = np.matmul(b_y, coef)
+    if transform is not None:
+        rot, shift = transform
+        coef = (coef.reshape(-1, coef.shape[2]) @ rot.T).reshape(coef.shape)  # one GEMM
+        coef[:, 0, :] += shift
+    position = _superpose(resp.position_rows, coef)
     if not derivatives:
         return position
+    n_steps = len(resp.s)
+    zeros = np.zeros((n_steps, 1))
+    b_e = np.concatenate([zeros, resp.free[:, 0, :1], resp.forced[:, 0, :]], axis=1)
     b_v = np.concatenate([zeros, resp.free[:, 1, :1], resp.forced[:, 1, :]], axis=1)
     pull = zeros if resp.free_input is None else resp.free_input[:, None]
     b_u = np.concatenate([zeros, pull, resp.forcing], axis=1)
     b_a = (-alpha_z * beta_z * b_e - alpha_z * b_v + b_u) / tau**2
-    return position, np.matmul(b_v / tau, coef), np.matmul(b_a, coef)
+    return position, _superpose(b_v / tau, coef), _superpose(b_a, coef)

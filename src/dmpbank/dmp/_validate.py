@@ -29,6 +29,22 @@ def as_time(t: Any, name: str = "t") -> FloatArray:
     return arr
 
 
+def uniform_grid(t0: Any, span: Any, n_steps: Any, name: str = "t") -> FloatArray:
+    """``linspace(t0, t0 + span, n_steps)``, checked through its three numbers.
+
+    A finite ``t0``, a finite positive ``span`` and an integer ``n_steps >= MIN_SAMPLES`` make
+    a valid time vector (finite, strictly increasing), so the samples need no check of their
+    own; an InputError names the value otherwise.
+    """
+    start, width = float(t0), float(span)
+    if not (np.isfinite(start) and np.isfinite(width) and width > 0):
+        raise InputError(f"{name}: start {t0!r} and span {span!r} must be finite, span > 0")
+    n = int(n_steps)
+    if n != n_steps or n < MIN_SAMPLES:
+        raise InputError(f"{name} has {n_steps!r} samples; at least {MIN_SAMPLES} are needed")
+    return np.linspace(start, start + width, n)
+
+
 def as_demos(y: Any, n_steps: int, name: str = "y") -> FloatArray:
     """Demonstrations as (n_demos, n_steps, n_dims), finite."""
     arr = np.asarray(y, dtype=float)
@@ -57,9 +73,29 @@ def as_points(v: Any, n_dims: int, name: str) -> tuple[FloatArray, bool]:
     arr2 = arr[None] if single else arr
     if arr2.ndim != 2 or arr2.shape[1] != n_dims:
         raise InputError(f"{name} must have shape ({n_dims},) or (n, {n_dims}), got {arr.shape}")
-    if not np.all(np.isfinite(arr2)):
+    if not np.isfinite(arr2).all():
         raise InputError(f"{name} contains NaN or infinite values")
     return arr2, single
+
+
+def as_transform(value: Any, n_dims: int) -> tuple[FloatArray, FloatArray] | None:
+    """An affine output map ``(R, p)``: R of shape (n_dims, n_dims), p of shape (n_dims,)."""
+    if value is None:
+        return None
+    try:
+        rot, shift = value
+    except (TypeError, ValueError):
+        raise InputError("transform must be a pair (R, p)") from None
+    r = np.asarray(rot, dtype=float)
+    t = np.asarray(shift, dtype=float)
+    if r.shape != (n_dims, n_dims) or t.shape != (n_dims,):
+        raise InputError(
+            f"transform needs R of shape ({n_dims}, {n_dims}) and p of shape ({n_dims},), "
+            f"got {r.shape} and {t.shape}"
+        )
+    if not (np.isfinite(r).all() and np.isfinite(t).all()):
+        raise InputError("transform contains NaN or infinite values")
+    return r, t
 
 
 def check_fitted(obj: object, attr: str = "weights_") -> None:

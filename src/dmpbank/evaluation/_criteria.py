@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dmpbank._cycles import cycle_ptp, strike_mask
-from dmpbank.evaluation_grid import inside_workspace
+from dmpbank.evaluation_grid import held_samples, inside_workspace
 from dmpbank.rotations import qmean, twist_angle
 
 __all__ = [
@@ -81,8 +81,9 @@ def judge_hammering(
         At least one strike, and every strike's lowest point within 15 mm of the nail.
     """
     mask = strike_mask(position, rate_hz, period_s)
-    far = np.linalg.norm(position - nails[:, None, :], axis=2) >= GOAL_TOLERANCE_M
-    ok = mask.any(axis=1) & ~np.any(mask & far, axis=1)
+    plan, sample = np.nonzero(mask)  # only the strikes' lowest points are measured
+    miss = np.linalg.norm(position[plan, sample] - nails[plan], axis=1) >= GOAL_TOLERANCE_M
+    ok = mask.any(axis=1) & (np.bincount(plan[miss], minlength=len(position)) == 0)
     return inside_workspace(position), ok
 
 
@@ -127,7 +128,8 @@ def judge_screwing(
     turned : ndarray of bool, shape (n,)
         At least one complete cycle, each >= 90 % of ``demonstrated_rad``.
     """
-    near = np.linalg.norm(position - screws[:, None, :], axis=2).max(axis=1) < GOAL_TOLERANCE_M
+    held = held_samples(position)
+    near = np.linalg.norm(held - screws[:, None, :], axis=2).max(axis=1) < GOAL_TOLERANCE_M
     shared = quat.ndim == 2
     cycles = cycle_rotations(quat[None] if shared else quat, rate_hz, period_s)
     turned = np.array(

@@ -92,7 +92,7 @@ def evaluate_subtask(
     idx = planner.index(task, subtask)
     family = idx.cloud.family
     starts = P0 if family == "discrete" else targets
-    batch = planner.batch(task, subtask, targets, starts, method)
+    batch = planner.batch(task, subtask, targets, starts, method, derivatives=False)
     n = len(targets)
     inside = np.zeros(n, dtype=bool)
     second = np.zeros(n, dtype=bool)

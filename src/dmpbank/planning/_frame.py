@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -57,7 +58,11 @@ class FrameMap:
         return out
 
     def rotation_quat_wxyz(self) -> FloatArray:
-        """The rotation as a unit quaternion (w, x, y, z)."""
+        """The rotation as a unit quaternion (w, x, y, z) (computed once)."""
+        return self._quat_wxyz.copy()
+
+    @cached_property
+    def _quat_wxyz(self) -> FloatArray:
         from scipy.spatial.transform import Rotation
 
         xyzw = Rotation.from_matrix(self.rotation).as_quat()

@@ -8,6 +8,7 @@ target from the new start with the paper's learned parameters (classic formulati
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -208,16 +209,17 @@ class Planner:
             raise InputError(f"{task}/{subtask} to {target_r.tolist()}: {result.refused[0]}")
         g = result.groups[0]
         idx = self.index(task, subtask)
+        assert g.velocity is not None and g.acceleration is not None
         return Plan(
             task,
             subtask,
             method,
             g.t,
-            g.position[0],
-            g.velocity[0],
-            g.acceleration[0],
-            None if g.quaternion is None else g.quaternion[0],
-            None if g.rpy is None else g.rpy[0],
+            np.array(g.position[0]),
+            np.array(g.velocity[0]),
+            np.array(g.acceleration[0]),
+            None if g.quaternion is None else np.array(g.quaternion[0]),
+            None if g.rpy is None else np.array(g.rpy[0]),
             idx.row(g.record, g.variant),
             float(g.distance[0]),
         )
@@ -229,6 +231,8 @@ class Planner:
         targets: Any,
         starts: Any,
         method: str = "dmpbank",
+        *,
+        derivatives: bool = True,
     ) -> BatchResult:
         """Plan many targets at once, grouped by the record each one selects.
 
@@ -240,6 +244,10 @@ class Planner:
         starts : array_like, shape (n_targets, 3) or (3,)
         method : str
             One of :data:`METHODS`.
+        derivatives : bool
+            Method ``paper``: also compute velocities and accelerations (False leaves them
+            None, for callers that judge positions only, such as :func:`evaluate
+            <dmpbank.evaluation.evaluate>`). Method ``dmpbank`` always computes them.
 
         Returns
         -------
@@ -264,7 +272,9 @@ class Planner:
         for record in np.unique(nearest):
             sel = np.flatnonzero(nearest == record)
             groups.append(
-                self._rollout(idx, int(record), targets_r[sel], starts_r[sel], sel, distance[sel])
+                self._rollout(
+                    idx, int(record), targets_r[sel], starts_r[sel], sel, distance[sel], derivatives
+                )
             )
         return BatchResult(groups, {})
 
@@ -276,29 +286,23 @@ class Planner:
         starts: FloatArray,
         sel: NDArray[np.intp],
         distance: FloatArray,
+        derivatives: bool,
     ) -> Batch:
         """The paper's rollout of one record for several targets (robot frame in and out)."""
         f = self.frame
+        to_robot = (f.rotation, f.translation_m)  # folded into the rollout's superposition
         family = idx.cloud.family
+        vel = acc = None
         if family == "discrete":
             dmp: DiscreteDMP = idx.dmp("paper", record)
-            pos, vel, acc = dmp.rollout(
-                f.to_shoulder(targets), start=f.to_shoulder(starts), derivatives=True
-            )
-            return Batch(
-                sel,
-                record,
-                "paper",
-                distance,
-                dmp.t_ - dmp.t_[0],
-                f.to_robot(pos),
-                f.vectors_to_robot(vel),
-                f.vectors_to_robot(acc),
-                None,
-                None,
-            )
-        rpy_dmp: RhythmicDMP = idx.dmp("rpy-paper", record)
-        grid = rpy_dmp.t_
+            goals, origins = f.to_shoulder(targets), f.to_shoulder(starts)
+            if derivatives:
+                pos, vel, acc = dmp.rollout(
+                    goals, start=origins, derivatives=True, transform=to_robot
+                )
+            else:
+                pos = dmp.rollout(goals, start=origins, transform=to_robot)
+            return Batch(sel, record, "paper", distance, dmp.t_ - dmp.t_[0], pos, vel, acc)
         n = len(targets)
         if family == "hammering":
             variant = "position-paper"
@@ -306,36 +310,45 @@ class Planner:
             grid = pdmp.t_
             key_h = idx.cloud.keys()[record]
             anchors = f.to_shoulder(targets) + (pdmp.anchor_ - key_h)  # strikes lie below g
-            pos, vel, acc = pdmp.rollout(
-                grid, anchor=anchors, start=f.to_shoulder(starts), derivatives=True
-            )
-            position = f.to_robot(pos)
-            velocity, acceleration = f.vectors_to_robot(vel), f.vectors_to_robot(acc)
+            origins = f.to_shoulder(starts)
+            if derivatives:
+                pos, vel, acc = pdmp.rollout(
+                    grid, anchor=anchors, start=origins, derivatives=True, transform=to_robot
+                )
+            else:
+                pos = pdmp.rollout(grid, anchor=anchors, start=origins, transform=to_robot)
         else:
             variant = "rpy-paper"
-            position = np.broadcast_to(targets[:, None, :], (n, len(grid), 3)).copy()
-            velocity = np.zeros_like(position)
-            acceleration = np.zeros_like(position)
-        key = ("rpy-cycle", record)
-        if key not in idx.cache:
-            quat = qmul(f.rotation_quat_wxyz(), rpy_to_quat(rpy_dmp.rollout(grid)))
-            idx.cache[key] = (quat, quat_to_rpy(quat))
-        quat, rpy = idx.cache[key]
+            grid = idx.dmp(variant, record).t_
+            # The tool stays at the screw: one position per target, repeated in time.
+            pos = np.broadcast_to(targets[:, None, :], (n, len(grid), 3))
+            if derivatives:
+                pos = pos.copy()
+                vel, acc = np.zeros_like(pos), np.zeros_like(pos)
+
+        def orientation() -> FloatArray:
+            key = ("rpy-cycle", record)  # one per record, whatever the target
+            if key not in idx.cache:
+                rpy_dmp: RhythmicDMP = idx.dmp("rpy-paper", record)
+                quat = qmul(f.rotation_quat_wxyz(), rpy_to_quat(rpy_dmp.rollout(grid)))
+                quat.flags.writeable = False
+                idx.cache[key] = quat
+            out: FloatArray = idx.cache[key]
+            return out
+
         return Batch(
             sel,
             record,
             variant,
             distance,
             grid - grid[0],
-            position,
-            velocity,
-            acceleration,
-            np.broadcast_to(quat, (n, *quat.shape)),
-            np.broadcast_to(rpy, (n, *rpy.shape)),
+            pos,
+            vel,
+            acc,
+            orientation=orientation,
         )
 
 
-@dataclass
 class Batch:
     """Plans of several targets that selected the same record.
 
@@ -350,29 +363,74 @@ class Batch:
     distance : ndarray, shape (m,)
         Key distances, metres.
     t : ndarray, shape (n_steps,)
-    position, velocity, acceleration : ndarray, shape (m, n_steps, 3)
+    position : ndarray, shape (m, n_steps, 3)
+        May be a read-only view (a broadcast, or a transposed time-major array).
+    velocity, acceleration : ndarray, shape (m, n_steps, 3) or None
+        None when the batch was asked for without derivatives.
     quaternion : ndarray, shape (m, n_steps, 4) or None
     rpy : ndarray, shape (m, n_steps, 3) or None
+        Given, or computed on first access from ``orientation`` (then read-only broadcasts of
+        one orientation shared by the group).
     shape_deviation : ndarray, shape (m,) or None
         Method ``dmpbank``, discrete: RMS distance (m) from the record's unconstrained robust
         plan.
     scale : ndarray, shape (m, 3) or (m,) or None
         Method ``dmpbank``: the forcing gain per robot axis (discrete) or the amplitude
         (hammering) that kept the plan inside the workspace (1 = unchanged).
+    orientation : callable, optional
+        Returns the group's one orientation, a quaternion array (n_steps, 4); called only if
+        ``quaternion`` or ``rpy`` is read (the paper's hammering criteria read neither, its
+        screwing criteria only the quaternion).
     """
 
-    indices: NDArray[np.intp]
-    record: int
-    variant: str
-    distance: FloatArray
-    t: FloatArray
-    position: FloatArray
-    velocity: FloatArray
-    acceleration: FloatArray
-    quaternion: FloatArray | None
-    rpy: FloatArray | None
-    shape_deviation: FloatArray | None = None
-    scale: FloatArray | None = None
+    def __init__(
+        self,
+        indices: NDArray[np.intp],
+        record: int,
+        variant: str,
+        distance: FloatArray,
+        t: FloatArray,
+        position: FloatArray,
+        velocity: FloatArray | None,
+        acceleration: FloatArray | None,
+        quaternion: FloatArray | None = None,
+        rpy: FloatArray | None = None,
+        shape_deviation: FloatArray | None = None,
+        scale: FloatArray | None = None,
+        *,
+        orientation: Callable[[], FloatArray] | None = None,
+    ) -> None:
+        self.indices = indices
+        self.record = record
+        self.variant = variant
+        self.distance = distance
+        self.t = t
+        self.position = position
+        self.velocity = velocity
+        self.acceleration = acceleration
+        self._quaternion = quaternion
+        self._rpy = rpy
+        self.shape_deviation = shape_deviation
+        self.scale = scale
+        self._orientation = orientation
+
+    @property
+    def quaternion(self) -> FloatArray | None:
+        """Orientations (w, x, y, z), robot frame, shape (m, n_steps, 4), or None."""
+        if self._quaternion is None and self._orientation is not None:
+            quat = self._orientation()
+            self._quaternion = np.broadcast_to(quat, (len(self.indices), *quat.shape))
+        return self._quaternion
+
+    @property
+    def rpy(self) -> FloatArray | None:
+        """The same as roll-pitch-yaw, shape (m, n_steps, 3), or None."""
+        if self._rpy is None and self._orientation is not None:
+            quat = self.quaternion
+            assert quat is not None
+            rpy = quat_to_rpy(quat[0])  # one orientation for the whole group
+            self._rpy = np.broadcast_to(rpy, (len(self.indices), *rpy.shape))
+        return self._rpy
 
 
 @dataclass
