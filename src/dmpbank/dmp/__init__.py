@@ -29,19 +29,20 @@ from dmpbank.dmp._discrete import DegenerateDemoWarning, DiscreteDMP
 from dmpbank.dmp._params import PAPER_PRESET
 from dmpbank.dmp._quaternion import QuaternionDMP, RhythmicQuaternionDMP, limit_cycles
 from dmpbank.dmp._rhythmic import RhythmicDMP, estimate_period
-from dmpbank.dmp._system import foh_step, shared_features
+from dmpbank.dmp._system import foh_step, grid_plan
 
 
 def clear_caches() -> None:
     """Forget the computations shared by all DMP objects of the process.
 
-    Discrete DMPs share their kernels' values per time grid (``_system.shared_features``),
-    rhythmic DMPs the Fourier series of their kernels (``VonMisesBasis.fourier``); the
-    first-order-hold matrices of each grid step (``_system.foh_step``) and the validation of
-    each meta-parameter set are kept too. Each DMP object also keeps its own responses per
-    grid. Clear before timing a cold start; results do not depend on it.
+    Discrete DMPs share what their responses on a time grid do not owe to the weights
+    (``_system.grid_plan``), rhythmic DMPs the Fourier series of their kernels
+    (``VonMisesBasis.fourier``); the first-order-hold matrices of each grid step
+    (``_system.foh_step``) and the validation of each meta-parameter set are kept too. Each DMP
+    object also keeps its own responses per grid. Clear before timing a cold start; results do
+    not depend on it.
     """
-    shared_features.cache_clear()
+    grid_plan.cache_clear()
     _fourier_features.cache_clear()
     foh_step.cache_clear()
     _VALIDATED.clear()

@@ -45,9 +45,15 @@ class IllConditionedWarning(UserWarning):
     """Kernel settings that make the regression ill-conditioned or leave the motion uncovered."""
 
 
+#: Shifted log-activations are clipped here before the exponential: a kernel this far below the
+#: strongest one weighs less than 1e-304 of it (invisible in double precision), and ``np.exp``
+#: of numbers that underflow takes a slow path (7x slower on 50 kernels).
+_LOG_FLOOR = -700.0
+
+
 def _softmax_rows(log_psi: FloatArray) -> FloatArray:
     shifted = log_psi - log_psi.max(axis=1, keepdims=True)
-    e = np.exp(shifted)
+    e = np.exp(np.maximum(shifted, _LOG_FLOOR, out=shifted))
     out: FloatArray = e / e.sum(axis=1, keepdims=True)
     return out
 

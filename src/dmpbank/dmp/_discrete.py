@@ -16,8 +16,9 @@ from dmpbank.dmp._system import (
     GridResponse,
     assemble,
     demo_derivatives,
+    grid_plan,
     grid_response,
-    shared_features,
+    is_uniform,
 )
 from dmpbank.dmp._validate import (
     as_demos,
@@ -288,15 +289,20 @@ class DiscreteDMP(Primitive):
         resp = self._cache.get(key)
         if resp is None:
             assert self.weights_ is not None
-            weights = self.weights_
-            basis = self.basis
-            resp = grid_response(
-                self.alpha_z,
-                self.beta_z,
-                (t - t[0]) / (t[-1] - t[0]),
-                lambda s: shared_features(basis, s.tobytes()) @ weights,
-                substeps=self.substeps,
-            )
+            s = (t - t[0]) / (t[-1] - t[0])
+            if is_uniform(s):  # the usual case: the grid's plan is shared by many records
+                plan = grid_plan(self.basis, self.alpha_z, self.beta_z, s.tobytes(), self.substeps)
+                resp = plan.response(self.weights_)
+            else:
+                weights = self.weights_
+                basis = self.basis
+                resp = grid_response(
+                    self.alpha_z,
+                    self.beta_z,
+                    s,
+                    lambda fine: basis.features(fine) @ weights,
+                    substeps=self.substeps,
+                )
             if len(self._cache) > 8:
                 self._cache.clear()
             self._cache[key] = resp

@@ -200,6 +200,7 @@ class RhythmicDMP(Primitive):
         )
         self.weights_: FloatArray | None = None
         self._cache: dict[tuple[bytes, bool, float], Response] = {}
+        self._series: NDArray[np.complex128] | Literal[False] | None = False
 
     @property
     def basis(self) -> VonMisesBasis:
@@ -265,6 +266,7 @@ class RhythmicDMP(Primitive):
         self.t_ = t.copy()
         self.n_demos_ = n_demos
         self._cache = {}
+        self._series = False
         repro = self.rollout(t)
         self.fit_error_ = float(np.sqrt(np.mean(np.sum((repro[None] - demos) ** 2, axis=2))))
         return self
@@ -295,7 +297,9 @@ class RhythmicDMP(Primitive):
             weights = self.weights_
             basis = self.basis
             phase = (t - t[0]) / self.tau_
-            series = basis.fourier()
+            if self._series is False:  # looked up once per object (cached per kernel set too)
+                self._series = basis.fourier()
+            series = self._series
             if series is not None and onset == 0:
                 # A periodic forcing: the exact response from its Fourier series.
                 resp = PeriodicResponse(

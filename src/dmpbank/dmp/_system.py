@@ -31,6 +31,7 @@ from scipy.interpolate import make_interp_spline
 from scipy.signal import lfilter
 
 __all__ = [
+    "GridPlan",
     "GridResponse",
     "PeriodicResponse",
     "assemble",
@@ -38,11 +39,11 @@ __all__ = [
     "faded_periodic_response",
     "foh_step",
     "free_response",
+    "grid_plan",
     "grid_response",
     "harmonics",
     "is_uniform",
     "refine",
-    "shared_features",
     "simulate",
     "terms_needed",
 ]
@@ -422,29 +423,64 @@ class _Basis(Protocol):
     def features(self, s: FloatArray) -> FloatArray: ...
 
 
-@lru_cache(maxsize=128)
-def shared_features(basis: _Basis, grid: bytes) -> FloatArray:
-    """``basis.features(s)`` for ``s = np.frombuffer(grid)``, computed once per grid.
+class GridPlan:
+    """Everything of a response on one uniform grid that does not depend on the weights.
 
-    Every record with the same kernels and normalised grid (for a discrete DMP: the same
-    number of samples) shares the kernel evaluations, the costly part of a response; cached
-    (128 grids; clear with :func:`dmpbank.dmp.clear_caches`). Read-only. (Sharing the whole
-    response to each kernel instead, and weighting it per record, integrates 50 columns per
-    grid instead of 3 per record: slower here, where most grids serve one or two records.)
+    The refined grid, the kernels' values on it, the free response at the output samples and
+    the two IIR filters of the first-order hold (see :func:`simulate`): computed once and
+    shared by every record with the same kernels, gains and normalised grid (for a discrete
+    DMP: the same number of samples; :func:`grid_plan` keeps them). A record's response is
+    then one matrix product (its forcing) and two filter passes (:meth:`response`), the same
+    numbers as :func:`grid_response` with the same profile.
 
     Parameters
     ----------
-    basis : hashable object with ``features(s) -> (n, n_basis)``
-    grid : bytes
-        ``s.tobytes()`` of a float64 array.
-
-    Returns
-    -------
-    features : ndarray, shape (n, n_basis)
+    basis : object with ``features(s) -> (n, n_basis)``
+    alpha_z, beta_z : float
+    s : ndarray, shape (n_steps,)
+        Uniform output grid, scaled time.
+    substeps : int
     """
-    out = basis.features(np.frombuffer(grid, dtype=np.float64))
-    out.flags.writeable = False
-    return out
+
+    def __init__(
+        self, basis: _Basis, alpha_z: float, beta_z: float, s: FloatArray, substeps: int
+    ) -> None:
+        if not is_uniform(s):
+            raise ValueError("GridPlan needs a uniform grid")
+        self.s = s
+        self.substeps = substeps
+        self.fine = refine(s, substeps)
+        self.features = basis.features(self.fine)
+        powers = free_response(alpha_z, beta_z, self.fine)
+        phi, g0, g1 = foh_step(alpha_z, beta_z, float(self.fine[1] - self.fine[0]))
+        self.free = np.ascontiguousarray(powers[::substeps])
+        self.den = np.array([1.0, -np.trace(phi), np.linalg.det(phi)])
+        adj_1 = np.array([[-phi[1, 1], phi[0, 1]], [phi[1, 0], -phi[0, 0]]])
+        self.num = [np.array([g1[i], g0[i] + adj_1[i] @ g1, adj_1[i] @ g0]) for i in range(2)]
+        self.start_gain = np.ascontiguousarray((powers @ g1)[::substeps])  # (n_steps, 2)
+        for arr in (self.s, self.fine, self.features, self.free, self.start_gain):
+            arr.flags.writeable = False
+
+    def response(self, weights: FloatArray) -> GridResponse:
+        """The responses to the forcing ``features @ weights`` (n_basis, n_cols)."""
+        forcing = self.features @ weights  # (n_fine, n_cols)
+        by_column = np.ascontiguousarray(forcing.T)
+        sl = slice(None, None, self.substeps)
+        forced = np.empty((len(self.s), 2, forcing.shape[1]))
+        for i in range(2):
+            forced[:, i, :] = lfilter(self.num[i], self.den, by_column, axis=-1)[:, sl].T
+        forced -= self.start_gain[:, :, None] * forcing[0][None, None, :]
+        return GridResponse(self.s, self.free, forced, forcing[sl])
+
+
+@lru_cache(maxsize=128)
+def grid_plan(basis: _Basis, alpha_z: float, beta_z: float, grid: bytes, substeps: int) -> GridPlan:
+    """The :class:`GridPlan` of a uniform grid given as ``s.tobytes()``, computed once.
+
+    Cached (128 grids; clear with :func:`dmpbank.dmp.clear_caches`).
+    """
+    s = np.frombuffer(grid, dtype=np.float64).copy()
+    return GridPlan(basis, alpha_z, beta_z, s, substeps)
 
 
 #: Fourier sums stop where the terms left out add up to at most this fraction of the sum of
@@ -585,11 +621,16 @@ class PeriodicResponse:
 
     @cached_property
     def position_rows(self) -> FloatArray:
-        """``[1, free_e, forced_e]`` as :attr:`GridResponse.position_rows`."""
+        """``[1, free_e, forced_e]`` as :attr:`GridResponse.position_rows`.
+
+        On the limit cycle (``steady``) a rollout has no initial error for ``free_e`` to
+        multiply, so that column is left at zero rather than computed.
+        """
         e = self._forced_e
-        rows = np.empty((len(self.s), 2 + e.shape[1]))
+        rows = np.zeros((len(self.s), 2 + e.shape[1]))
         rows[:, 0] = 1.0
-        rows[:, 1] = self.free[:, 0, 0]
+        if not self.steady:
+            rows[:, 1] = self.free[:, 0, 0]
         rows[:, 2:] = e
         return rows
 
