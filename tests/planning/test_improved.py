@@ -73,3 +73,67 @@ def test_dmpbank_method_refuses_targets_outside_the_workspace() -> None:
         plan("handling-goods", "moving", [0.0, 0.0, 0.2], dataset=PLANNER)
     with pytest.raises(InputError, match="start"):
         plan("handling-goods", "moving", [-0.6, 0.0, 0.2], start=[0, 0, 0], dataset=PLANNER)
+
+
+def _feasible(a, q, w, r, max_shift):  # type: ignore[no-untyped-def]
+    """Brute force: is there a shift |d_i| <= max_shift keeping a + r q + w d in the box?"""
+    lo, hi = WORKSPACE_MIN - 5e-10, WORKSPACE_MAX + 5e-10
+    p = a + r * q
+    fixed = w <= 1e-9
+    if not np.all((p[fixed] >= lo) & (p[fixed] <= hi)):
+        return False
+    ww = w[~fixed][:, None]
+    lower = np.maximum(((lo - p[~fixed]) / ww).max(axis=0), -max_shift)
+    upper = np.minimum(((hi - p[~fixed]) / ww).min(axis=0), max_shift)
+    return bool(np.all(lower <= upper))
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**16), height=st.floats(0.02, 0.6), lateral=st.floats(0.0, 0.3))
+def test_amplitude_and_shift_is_the_largest_feasible_one(seed, height, lateral) -> None:
+    """Newton's root vs brute force on an amplitude grid (and the shift it returns works)."""
+    from dmpbank.planning._improved import fit_amplitude_and_shift
+
+    rng = np.random.default_rng(seed)
+    n, m = 120, 6
+    t = np.linspace(0, 1, n)
+    w = 1 - (1 + 10 * t) * np.exp(-10 * t)  # 0 at the start, like 1 - spring
+    nails = rng.uniform(WORKSPACE_MIN + 0.01, WORKSPACE_MAX - 0.01, (m, 3))
+    a = nails[:, None, :] + 0 * t[None, :, None]
+    phase = 2 * np.pi * 4 * t
+    q = np.stack(
+        [lateral * np.sin(phase), 0.5 * lateral * np.cos(phase), height * (1 - np.cos(phase))], 1
+    )
+    q = np.broadcast_to(q, (m, n, 3)) * rng.uniform(0.5, 1.5, (m, 1, 1))
+    r, shift = fit_amplitude_and_shift(a, q, w, 0.005)
+    for j in range(m):
+        if r[j] > 0:
+            p = a[j] + r[j] * q[j] + w[:, None] * shift[j]
+            assert inside_workspace(p[None])[0]
+            assert np.all(np.abs(shift[j]) <= 0.005 + 1e-15)
+        grid = np.linspace(0, 1, 401)
+        ok = np.array([_feasible(a[j], q[j], w, g, 0.005) for g in grid])
+        best = grid[ok].max() if ok.any() else 0.0
+        assert best - 1e-9 <= r[j] < best + 1 / 400 + 1e-9, (r[j], best)
+
+
+def test_rollout_parts_add_up_to_the_rollout() -> None:
+    from dmpbank.dmp import DiscreteDMP
+
+    t = np.linspace(0, 1, 70)
+    y = np.stack([0.3 * t, 0.1 * np.sin(np.pi * t), 0.2 * np.sin(np.pi * t) ** 2], 1)
+    dmp = DiscreteDMP(30).fit(t, y)
+    rng = np.random.default_rng(0)
+    goals, starts = rng.normal(size=(9, 3)), rng.normal(size=(9, 3))
+    rot = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    rot *= np.linalg.det(rot)
+    shift = rng.normal(size=3)
+    spring, forced = dmp.rollout_parts(
+        goals, start=starts, derivatives=True, transform=(rot, shift)
+    )
+    full = dmp.rollout(goals, start=starts, derivatives=True, transform=(rot, shift))
+    zero = DiscreteDMP.from_arrays({**dmp.to_arrays(), "weights": np.zeros_like(dmp.weights_)})
+    alone = zero.rollout(goals, start=starts, derivatives=True, transform=(rot, shift))
+    for s, f, a, z in zip(spring, forced, full, alone, strict=True):
+        np.testing.assert_allclose(s + f, a, atol=1e-12)
+        np.testing.assert_allclose(s, z, atol=1e-12)  # the spring is the zero-forcing DMP

@@ -363,6 +363,69 @@ class DiscreteDMP(Primitive):
         velocity, acceleration : ndarray, same shape
             Only with ``derivatives=True``.
         """
+        resp, coef, tau, single = self._superposition(goal, start, t)
+        out = assemble(
+            resp,
+            coef,
+            self.alpha_z,
+            self.beta_z,
+            tau,
+            derivatives,
+            as_transform(transform, self.n_dims),
+        )
+        if not single:
+            return out
+        if isinstance(out, tuple):
+            return out[0][0], out[1][0], out[2][0]
+        return out[0]
+
+    def rollout_parts(
+        self,
+        goal: Any,
+        start: Any = None,
+        t: Any = None,
+        *,
+        derivatives: bool = False,
+        transform: Any = None,
+    ) -> tuple[list[FloatArray], list[FloatArray]]:
+        """A rollout split into its spring part and its forced part (their sum is the rollout).
+
+        The spring part is the zero-forcing DMP (the critically damped spring from the start to
+        the goal: each dimension moves monotonically); the forced part is what the learned
+        forcing adds. Both are linear in the weights; a planner can scale the forced part and
+        keep the result between the start and the goal wherever the spring part is.
+
+        Parameters
+        ----------
+        goal, start, t, transform
+            As for :meth:`rollout` (the forced part is a free vector: ``transform`` only turns
+            it).
+        derivatives : bool
+            Also return the parts' velocities and accelerations.
+
+        Returns
+        -------
+        spring, forced : list of ndarray, each of shape (n_goals, n_steps, n_dims)
+            ``[position]``, or ``[position, velocity, acceleration]`` with ``derivatives``.
+        """
+        resp, coef, tau, _ = self._superposition(goal, start, t)
+        n_dims = self.n_dims
+        mapped = as_transform(transform, n_dims)
+        spring_coef = coef.copy()
+        spring_coef[:, 2:] = 0.0
+        coef[:, :2] = 0.0
+        rot = None if mapped is None else (mapped[0], np.zeros(n_dims))
+        parts = []
+        for c, tr in ((spring_coef, mapped), (coef, rot)):
+            out = assemble(resp, c, self.alpha_z, self.beta_z, tau, derivatives, tr)
+            parts.append(list(out) if isinstance(out, tuple) else [out])
+        return parts[0], parts[1]
+
+    def _superposition(
+        self, goal: Any, start: Any, t: Any
+    ) -> tuple[GridResponse, FloatArray, float, bool]:
+        """The response on the grid, the coefficients ``C_j`` (see ``assemble``), ``tau``, and
+        whether one goal and one start were given."""
         check_fitted(self)
         n_dims = self.n_dims
         goals, single_goal = as_points(goal, n_dims, "goal")
@@ -397,20 +460,7 @@ class DiscreteDMP(Primitive):
         coef[:, 0] = goals
         coef[:, 1] = -d_new
         coef[:, 2:] = maps_t
-        out = assemble(
-            resp,
-            coef,
-            self.alpha_z,
-            self.beta_z,
-            tau,
-            derivatives,
-            as_transform(transform, n_dims),
-        )
-        if not (single_goal and single_start):
-            return out
-        if isinstance(out, tuple):
-            return out[0][0], out[1][0], out[2][0]
-        return out[0]
+        return resp, coef, tau, single_goal and single_start
 
     # ------------------------------------------------------------------ persistence
     def to_arrays(self) -> dict[str, Any]:

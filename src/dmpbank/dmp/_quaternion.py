@@ -116,11 +116,36 @@ def _integrate(
     eta_out = np.empty((n_steps, *eta0.shape))
     q, eta = q0.copy(), eta0.copy()
     q_out[0], eta_out[0] = q, eta
-    zero = np.zeros((len(q0), 1))
+    # goal * conj(q) = q @ left_conj[j].T per trajectory j: its left-multiplication matrix
+    gw, gx, gy, gz = goal[:, 0], goal[:, 1], goal[:, 2], goal[:, 3]
+    goal_left = np.stack(
+        [
+            np.stack([gw, gx, gy, gz], 1),
+            np.stack([gx, -gw, gz, -gy], 1),
+            np.stack([gy, -gz, -gw, gx], 1),
+            np.stack([gz, gy, -gx, -gw], 1),
+        ],
+        1,
+    )  # (n, 4, 4): (goal * conj(q))_i = sum_j goal_left[:, i, j] q_j
 
     def rates(qq: FloatArray, ee: FloatArray, ff: FloatArray) -> tuple[FloatArray, FloatArray]:
-        dq = 0.5 * qmul(np.concatenate([zero, ee], axis=1), qq)
-        de = alpha_z * (beta_z * qlog(qmul(goal, qconj(qq))) - ee) + ff
+        # Written out for speed (the loop runs per step): dq = 0.5 (0, eta) * q, i.e.
+        # (-eta . v, w eta + eta x v) / 2, and de = alpha_z (beta_z log(g * conj(q)) - eta) + f.
+        w, x, y, z = qq[:, 0], qq[:, 1], qq[:, 2], qq[:, 3]
+        ex, ey, ez = ee[:, 0], ee[:, 1], ee[:, 2]
+        dq = np.empty_like(qq)
+        dq[:, 0] = -0.5 * (ex * x + ey * y + ez * z)
+        dq[:, 1] = 0.5 * (w * ex + ey * z - ez * y)
+        dq[:, 2] = 0.5 * (w * ey + ez * x - ex * z)
+        dq[:, 3] = 0.5 * (w * ez + ex * y - ey * x)
+        rel = np.einsum("nij,nj->ni", goal_left, qq)  # goal * conj(q)
+        sign = np.where(rel[:, :1] < 0.0, -1.0, 1.0)  # the shorter rotation
+        vec = rel[:, 1:] * sign
+        sin_half = np.sqrt(np.einsum("ni,ni->n", vec, vec))[:, None]
+        small = sin_half < 1e-12
+        angle = 2.0 * np.arctan2(sin_half, np.abs(rel[:, :1]))
+        err = vec * np.where(small, 2.0, angle / np.where(small, 1.0, sin_half))  # qlog
+        de = alpha_z * (beta_z * err - ee) + ff
         return dq, de
 
     for k in range(n_steps - 1):

@@ -31,6 +31,7 @@ Screwing
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -81,12 +82,6 @@ def max_gain(base: FloatArray, delta: FloatArray, axis: tuple[int, ...]) -> Floa
     return out
 
 
-def _zero(dmp: DiscreteDMP) -> DiscreteDMP:
-    arrays = dmp.to_arrays()
-    arrays["weights"] = np.zeros_like(arrays["weights"])
-    return DiscreteDMP.from_arrays(arrays)
-
-
 def _discrete_parts(
     planner: Planner,
     idx: _CloudIndex,
@@ -98,19 +93,12 @@ def _discrete_parts(
     """Spring and forced parts of a record's robust plans (robot frame), gains and deviation."""
     f = planner.frame
     dmp: DiscreteDMP = idx.dmp("robust", record)
-    key = ("robust-zero", record)
-    if key not in idx.cache:
-        idx.cache[key] = _zero(dmp)
-    spring: DiscreteDMP = idx.cache[key]
-    goals_h, starts_h = f.to_shoulder(targets), f.to_shoulder(starts)
-    if derivatives:
-        full = list(dmp.rollout(goals_h, start=starts_h, derivatives=True))
-        base = list(spring.rollout(goals_h, start=starts_h, derivatives=True))
-    else:
-        full = [dmp.rollout(goals_h, start=starts_h)]
-        base = [spring.rollout(goals_h, start=starts_h)]
-    base_r = [f.to_robot(base[0])] + [f.vectors_to_robot(b) for b in base[1:]]
-    forced = [f.vectors_to_robot(a - b) for a, b in zip(full, base, strict=True)]
+    base_r, forced = dmp.rollout_parts(
+        f.to_shoulder(targets),
+        start=f.to_shoulder(starts),
+        derivatives=derivatives,
+        transform=(f.rotation, f.translation_m),
+    )
     gain = max_gain(base_r[0], forced[0], axis=(1,))  # (m, 3)
     deviation = np.sqrt(
         np.mean(np.sum(((1.0 - gain[:, None, :]) * forced[0]) ** 2, axis=2), axis=1)
@@ -130,15 +118,14 @@ def _discrete(
     k = min(N_CANDIDATES, idx.cloud.n_records)
     distance, cand = idx.tree.query(query, k=k)
     distance, cand = distance.reshape(len(query), k), cand.reshape(len(query), k)
-    # How much each candidate would have to be flattened (one pass, positions only).
+    # How much each candidate would have to be flattened (one pass, positions only; one
+    # rollout per record for every target that has it among its candidates).
     dev = np.empty((len(query), k))
-    for j in range(k):
-        for record in np.unique(cand[:, j]):
-            rows = np.flatnonzero(cand[:, j] == record)
-            *_, need = _discrete_parts(
-                planner, idx, int(record), targets[rows], starts[rows], False
-            )
-            dev[rows, j] = need
+    flat = cand.ravel()
+    for record in np.unique(flat):
+        rows, cols = np.divmod(np.flatnonzero(flat == record), k)
+        *_, need = _discrete_parts(planner, idx, int(record), targets[rows], starts[rows], False)
+        dev[rows, cols] = need
     # Blend (equal weights) the candidates that fit unchanged; where none does, take the one
     # that needs the least flattening (the nearer one on ties).
     fits = dev <= 1e-12
@@ -155,22 +142,25 @@ def _discrete(
         n0, tau0 = len(dmp.t_), dmp.tau_
         total = np.zeros((2, 3, len(sel), n0, 3))  # (constrained, free) x (p, v, a)
         gains = np.zeros((len(sel), 3))
-        for j in range(k):
-            use = weights[sel, j] > 0
-            for other in np.unique(cand[sel[use], j]):
-                rows = np.flatnonzero(use & (cand[sel, j] == other))
-                sub = sel[rows]
-                base, forced, gain, _ = _discrete_parts(
-                    planner, idx, int(other), targets[sub], starts[sub], True
-                )
-                ratio = idx.dmp("robust", int(other)).tau_ / tau0
-                w = weights[sub, j][:, None, None]
-                g = gain[:, None, :]
-                for d in range(3):
-                    scale = w * ratio**d  # derivatives on the blend's clock
-                    total[0, d, rows] += _resample(base[d] + g * forced[d], n0) * scale
-                    total[1, d, rows] += _resample(base[d] + forced[d], n0) * scale
-                gains[rows] += weights[sub, j][:, None] * gain
+        use_rows, use_cols = np.nonzero(weights[sel] > 0)
+        others = cand[sel[use_rows], use_cols]
+        for other in np.unique(others):
+            # every (target, candidate) of this group that blends this record: a target has a
+            # record at most once among its candidates, so the rows are distinct
+            pick = others == other
+            rows, cols = use_rows[pick], use_cols[pick]
+            sub = sel[rows]
+            base, forced, gain, _ = _discrete_parts(
+                planner, idx, int(other), targets[sub], starts[sub], True
+            )
+            ratio = idx.dmp("robust", int(other)).tau_ / tau0
+            w = weights[sub, cols][:, None, None]
+            g = gain[:, None, :]
+            for d in range(3):
+                scale = w * ratio**d  # derivatives on the blend's clock
+                total[0, d, rows] += _resample(base[d] + g * forced[d], n0) * scale
+                total[1, d, rows] += _resample(base[d] + forced[d], n0) * scale
+            gains[rows] += weights[sub, cols][:, None] * gain
         deviation = np.sqrt(np.mean(np.sum((total[0, 0] - total[1, 0]) ** 2, axis=2), axis=1))
         groups.append(
             Batch(
@@ -250,15 +240,21 @@ def _orientation(
 
 
 def fit_amplitude_and_shift(
-    a: FloatArray, q: FloatArray, w: FloatArray, max_shift_m: float, iterations: int = 40
+    a: FloatArray, q: FloatArray, w: FloatArray, max_shift_m: float, iterations: int = 60
 ) -> tuple[FloatArray, FloatArray]:
     """Largest amplitude ``r`` in [0, 1], and the smallest shift ``d``, that keep a plan inside.
 
     The plan is ``p(t) = a(t) + r q(t) + w(t) d`` (robot frame, every term linear): ``a`` the plan
     without oscillation, ``q`` the oscillation at full amplitude, ``w = 1 - spring`` the effect of
-    moving the anchor by ``d`` (``|d_i| <= max_shift_m`` per axis). For a given ``r`` each axis
-    gives an interval of feasible ``d_i``; the feasible ``r`` form an interval containing 0
-    (the plan is then at rest at the nail), found by bisection, vectorised over targets.
+    moving the anchor by ``d`` (``|d_i| <= max_shift_m`` per axis). Where ``w = 0`` each sample
+    bounds ``r`` directly (a closed form). Elsewhere, for a given ``r`` each axis gives an interval
+    of feasible ``d_i``, ``[max_t L_t(r), min_t U_t(r)]`` with ``L_t``, ``U_t`` linear in ``r``;
+    it is non-empty and meets ``[-max_shift_m, max_shift_m]`` exactly when three convex
+    piecewise-linear functions of ``r`` are <= 0. So the feasible ``r`` form an interval
+    ``[0, r*]`` (the plan is at rest at the nail at ``r = 0``) and ``r*`` is the root of their
+    maximum, found by Newton's method from the right: on a convex piecewise-linear function it
+    decreases monotonically to the root and lands on it after a few steps (the active piece's
+    line). Vectorised over targets.
 
     Parameters
     ----------
@@ -266,42 +262,81 @@ def fit_amplitude_and_shift(
     w : ndarray, shape (n_steps,)
     max_shift_m : float
     iterations : int
+        At most this many Newton steps (it needs a handful).
 
     Returns
     -------
     r : ndarray, shape (m,)
+        0 where even ``r = 0`` does not fit.
     shift : ndarray, shape (m, 3)
         The feasible shift closest to zero at ``r``.
     """
     lo_box = WORKSPACE_MIN - TOLERANCE_M / 2
     hi_box = WORKSPACE_MAX + TOLERANCE_M / 2
     free = w > 1e-9
-    wf = w[free][None, :, None]
-
-    def interval(r: FloatArray) -> tuple[NDArray[np.bool_], FloatArray, FloatArray]:
-        p = a + r[:, None, None] * q
-        fixed_ok = np.all((p[:, ~free] >= lo_box) & (p[:, ~free] <= hi_box), axis=(1, 2))
-        lower = ((lo_box - p[:, free]) / wf).max(axis=1)
-        upper = ((hi_box - p[:, free]) / wf).min(axis=1)
-        lower = np.maximum(lower, -max_shift_m)
-        upper = np.minimum(upper, max_shift_m)
-        ok = fixed_ok & np.all(lower <= upper, axis=1)
-        return ok, lower, upper
-
+    free[-1] = True  # (w is 1 - spring, > 0 after the start; keeps the arrays non-empty)
     m = len(a)
-    ok1, _, _ = interval(np.ones(m))
-    good = np.zeros(m)
-    bad = np.ones(m)
-    good[ok1] = 1.0
+    fixed_a, fixed_q = a[:, ~free], q[:, ~free]
+    rest_ok = np.all((fixed_a >= lo_box) & (fixed_a <= hi_box), axis=(1, 2))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        up = np.where(fixed_q > 0, (hi_box - fixed_a) / fixed_q, np.inf)
+        down = np.where(fixed_q < 0, (lo_box - fixed_a) / fixed_q, np.inf)
+    r_cap = np.clip(np.minimum(up, down).min(axis=(1, 2), initial=np.inf), 0.0, 1.0)
+    # In shift units: L_t(r) = l0 - r k, U_t(r) = u0 - r k, with k = q / w.
+    inv = 1.0 / w[free][None, :, None]
+    l0 = (lo_box - a[:, free]) * inv
+    u0 = (hi_box - a[:, free]) * inv
+    k = q[:, free] * inv
+
+    def bounds(r: FloatArray, rows: NDArray[np.intp]) -> tuple[FloatArray, ...]:
+        """max L, min U (m', 3) and their slopes in r, at r (m',) for the given targets."""
+        kk = k[rows]
+        lower = l0[rows] - r[:, None, None] * kk
+        upper = u0[rows] - r[:, None, None] * kk
+        i_lo = lower.argmax(axis=1)[:, None, :]
+        i_up = upper.argmin(axis=1)[:, None, :]
+        take = np.take_along_axis
+        return (
+            take(lower, i_lo, 1)[:, 0],
+            take(upper, i_up, 1)[:, 0],
+            -take(kk, i_lo, 1)[:, 0],
+            -take(kk, i_up, 1)[:, 0],
+        )
+
+    def excess(r: FloatArray, rows: NDArray[np.intp]) -> tuple[FloatArray, FloatArray]:
+        """The largest constraint value (<= 0: feasible) and its slope in r."""
+        lower, upper, d_lower, d_upper = bounds(r, rows)
+        g = np.concatenate([lower - upper, lower - max_shift_m, -max_shift_m - upper], axis=1)
+        dg = np.concatenate([d_lower - d_upper, d_lower, -d_upper], axis=1)
+        j = g.argmax(axis=1)[:, None]
+        return np.take_along_axis(g, j, 1)[:, 0], np.take_along_axis(dg, j, 1)[:, 0]
+
+    all_rows = np.arange(m)
+    zero_ok = rest_ok & (excess(np.zeros(m), all_rows)[0] <= 0.0)
+    r = np.where(zero_ok, r_cap, 0.0)
+    active = np.flatnonzero(zero_ok & (r > 0))
     for _ in range(iterations):
-        mid = 0.5 * (good + bad)
-        ok, _, _ = interval(mid)
-        good = np.where(ok & ~ok1, mid, good)
-        bad = np.where(~ok & ~ok1, mid, bad)
-    ok, lower, upper = interval(good)
-    shift = np.clip(0.0, lower, upper)
-    shift[~ok] = 0.0
-    return np.where(ok, good, 0.0), shift
+        if active.size == 0:
+            break
+        g, dg = excess(r[active], active)
+        over = g > 0.0
+        if not over.any():
+            break
+        rows = active[over]
+        # dg > 0 wherever g > 0 right of a feasible 0 (convexity); the step lands on the
+        # active piece's root, which is >= r* (so the iterate stays feasible-from-the-right).
+        step = np.where(dg[over] > 0, g[over] / np.where(dg[over] > 0, dg[over], 1.0), r[rows])
+        new = np.maximum(r[rows] - step, 0.0)
+        stalled = new >= r[rows]  # rounding: step the last ulps down
+        new[stalled] = np.nextafter(r[rows][stalled], 0.0)
+        r[rows] = new
+        active = rows
+    lower, upper, _, _ = bounds(r, all_rows)
+    lower = np.maximum(lower, -max_shift_m)
+    upper = np.minimum(upper, max_shift_m)
+    ok = zero_ok & np.all(lower <= upper, axis=1)
+    shift = np.where(ok[:, None], np.clip(0.0, lower, upper), 0.0)
+    return np.where(ok, r, 0.0), shift
 
 
 #: Hammering fades in over this many periods from the start at rest (no jump in acceleration,
@@ -333,32 +368,32 @@ def _hammering(
     chosen: dict[int, tuple[int, float, float, FloatArray, float]] = {}
     needed: dict[int, float] = {}
     for j in range(k):
-        for heading in HEADINGS_RAD:
-            if len(pending) == 0:
-                break
-            rot = _rz(heading)
-            rec_j = cand[pending, j]
-            still = []
-            for record in np.unique(rec_j):
-                sel = pending[rec_j == record]
-                a, q, w = _hammer_terms(f, idx, int(record), targets[sel], starts[sel])
-                r, shift = fit_amplitude_and_shift(a, q @ rot.T, w, MAX_SHIFT_M)
-                r_min = smallest / float(amplitudes[int(record)])
-                for t_i, r_i, s_i in zip(sel, r, shift, strict=True):
-                    if r_i >= r_min - 1e-12:
-                        chosen[int(t_i)] = (
-                            int(record),
-                            float(distance[t_i, j]),
-                            float(r_i),
-                            s_i,
-                            heading,
-                        )
-                    else:
-                        needed[int(t_i)] = min(
-                            needed.get(int(t_i), np.inf), float(r_i * amplitudes[int(record)])
-                        )
-                        still.append(int(t_i))
-            pending = np.array(sorted(still), dtype=int)
+        if len(pending) == 0:
+            break
+        rec_j = cand[pending, j]
+        still: list[int] = []
+        for record in np.unique(rec_j):
+            # this record's terms once, then its headings in turn for the targets left
+            sel = pending[rec_j == record]
+            a, q, w = _hammer_terms(f, idx, int(record), targets[sel], starts[sel])
+            r_min = smallest / float(amplitudes[int(record)])
+            left = np.arange(len(sel))
+            for heading in HEADINGS_RAD:
+                if len(left) == 0:
+                    break
+                r, shift = fit_amplitude_and_shift(
+                    a[left], q[left] @ _rz(heading).T, w, MAX_SHIFT_M
+                )
+                fits = r >= r_min - 1e-12
+                for i, r_i, s_i in zip(left[fits], r[fits], shift[fits], strict=True):
+                    t_i = int(sel[i])
+                    chosen[t_i] = (int(record), float(distance[t_i, j]), float(r_i), s_i, heading)
+                for i, r_i in zip(left[~fits], r[~fits], strict=True):
+                    t_i = int(sel[i])
+                    needed[t_i] = min(needed.get(t_i, np.inf), float(r_i * amplitudes[int(record)]))
+                left = left[~fits]
+            still.extend(int(t) for t in sel[left])
+        pending = np.array(sorted(still), dtype=int)
     refused = {
         int(t_i): (
             f"no demonstrated hammering fits inside the workspace: the strikes could be at most "
@@ -373,7 +408,17 @@ def _hammering(
     by_key: dict[tuple[int, float], list[int]] = {}
     for t_i, (record, _, _, _, heading) in chosen.items():
         by_key.setdefault((record, heading), []).append(t_i)
-    _prefetch_cycles(planner, idx, sorted({rec for rec, _ in by_key}))
+    records = sorted({rec for rec, _ in by_key})
+
+    def orientation(record: int, heading: float) -> Callable[[], FloatArray]:
+        def turned() -> FloatArray:
+            # On first use (the hammering criteria never read it), all the batch's cycles at once.
+            _prefetch_cycles(planner, idx, records)
+            quat: FloatArray = qmul(_qz(heading), idx.cache[("orientation-cycle", record)][0])
+            return quat
+
+        return turned
+
     for (record, heading), members in sorted(by_key.items()):
         sel = np.array(sorted(members), dtype=np.intp)
         r = np.array([chosen[int(t)][2] for t in sel])
@@ -406,8 +451,6 @@ def _hammering(
         position = f.to_robot(rest[0]) + terms[0]
         velocity = f.vectors_to_robot(rest[1]) + terms[1]
         acceleration = f.vectors_to_robot(rest[2]) + terms[2]
-        quat, _ = _orientation(planner, idx, record, grid, len(sel))
-        quat = qmul(_qz(heading), quat)
         groups.append(
             Batch(
                 sel,
@@ -418,10 +461,8 @@ def _hammering(
                 position,
                 velocity,
                 acceleration,
-                quat,
-                quat_to_rpy(quat),
-                None,
-                r,
+                scale=r,
+                orientation=orientation(record, heading),
             )
         )
     return BatchResult(groups, refused)
