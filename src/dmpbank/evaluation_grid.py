@@ -59,7 +59,7 @@ def inside_workspace(position: NDArray[np.float64]) -> NDArray[np.bool_]:
     position = held_samples(np.asarray(position, dtype=float))
     lo = WORKSPACE_MIN - TOLERANCE_M
     hi = WORKSPACE_MAX + TOLERANCE_M
-    if np.moveaxis(position, -2, 0).flags.c_contiguous:
+    if position.ndim == 3 and position.swapaxes(0, 1).flags.c_contiguous:
         # Time-major memory (a rollout's output): the extremes along time are contiguous
         # reductions, and only they are compared with the box.
         ok = (position.min(axis=-2) >= lo) & (position.max(axis=-2) <= hi)

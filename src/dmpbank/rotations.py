@@ -193,10 +193,11 @@ def twist_angle(q: Any, reference: Any, axis: Any = (1.0, 0.0, 0.0)) -> FloatArr
     ref = np.asarray(reference, dtype=float)
     q = np.asarray(q, dtype=float)
     if ref.shape == (4,):
-        # conj(ref) * q as one matrix product: the left-multiplication matrix of conj(ref).
-        w, x, y, z = ref[0], -ref[1], -ref[2], -ref[3]
-        left = np.array([[w, -x, -y, -z], [x, w, -z, y], [y, z, w, -x], [z, -y, x, w]])
-        rel = qlog(q @ left.T)
+        # conj(ref) * q as one matrix product: q @ L^T, L the left-multiplication matrix of
+        # conj(ref).
+        w, x, y, z = ref
+        left_t = np.array([[w, -x, -y, -z], [x, w, -z, y], [y, z, w, -x], [z, -y, x, w]])
+        rel = qlog(q @ left_t)
     else:
         rel = qlog(qmul(qconj(ref), q))
     out: FloatArray = rel @ (np.asarray(axis, dtype=float) / np.linalg.norm(axis))

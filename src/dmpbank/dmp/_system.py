@@ -574,18 +574,11 @@ class PeriodicResponse:
         gain = 1.0 / (self.alpha_z * self.beta_z - k**2 + 1j * self.alpha_z * k)
         self._e_hat = series * gain[:, None]
         self._v_hat = self._e_hat * (1j * k)[:, None]
-        self._rows: NDArray[np.complex128] | None = None
 
     def _sum(self, coef: NDArray[np.complex128]) -> FloatArray:
         """``Re(sum_k coef[k] exp(i k s_j))`` at every sample, shape (n_steps, n_cols)."""
         n = terms_needed(coef)
-        rows = self._rows
-        if rows is None or rows.shape[1] < n:
-            # The first sum (positions) takes what it needs; a later one (derivatives, which
-            # converge more slowly) widens the matrix to the whole series at once.
-            rows = harmonics(self.s, n if rows is None else len(coef))
-            self._rows = rows
-        out: FloatArray = (rows[:, :n] @ coef[:n]).real
+        out: FloatArray = (harmonics(self.s, n) @ coef[:n]).real
         return out
 
     @cached_property

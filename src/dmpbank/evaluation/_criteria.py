@@ -137,5 +137,5 @@ def judge_screwing(
         dtype=bool,
     )
     if shared:
-        turned = np.broadcast_to(turned, (len(position),)).copy()
+        turned = np.full(len(position), bool(turned[0]))
     return inside_workspace(position) & near, turned
