@@ -414,6 +414,12 @@ class Batch:
         self.scale = scale
         self._orientation = orientation
 
+    def __repr__(self) -> str:
+        return (
+            f"Batch(record={self.record}, variant={self.variant!r}, n_plans={len(self.indices)}, "
+            f"n_steps={len(self.t)})"
+        )
+
     @property
     def quaternion(self) -> FloatArray | None:
         """Orientations (w, x, y, z), robot frame, shape (m, n_steps, 4), or None."""
