@@ -13,6 +13,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from dmpbank.errors import InputError
+
 __all__ = [
     "continuous",
     "qconj",
@@ -133,11 +135,14 @@ def quat_to_rpy(q: Any, *, unwrap: bool = True) -> FloatArray:
     r20 = 2.0 * (x * z - w * y)
     r21 = 2.0 * (y * z + w * x)
     r22 = w * w - x * x - y * y + z * z
+    norm2 = w * w + x * x + y * y + z * z
+    if not np.all(norm2 > 1e-24):
+        raise InputError("quat_to_rpy: a quaternion of (near) zero norm has no orientation")
     cos_pitch = np.hypot(r00, r10)
     rpy = np.stack(
         [np.arctan2(r21, r22), np.arctan2(-r20, cos_pitch), np.arctan2(r10, r00)], axis=-1
     )
-    locked = cos_pitch <= 1e-9 * (w * w + x * x + y * y + z * z)
+    locked = cos_pitch <= 1e-9 * norm2
     if np.any(locked):  # pitch = +-90 deg: yaw = 0 and roll takes the whole turn (as scipy)
         r11 = (w * w - x * x + y * y - z * z)[locked]
         r12 = 2.0 * (y * z - w * x)[locked]

@@ -192,3 +192,49 @@ def test_uniform_grid_checks_its_numbers() -> None:
     for bad in [(np.nan, 1.0, 10), (0.0, 0.0, 10), (0.0, -1.0, 10), (0.0, 1.0, 3), (0, 1, 7.5)]:
         with pytest.raises(InputError):
             uniform_grid(*bad)
+
+
+def test_fade_in_is_integrated_during_the_onset_and_exact_after() -> None:
+    """During the onset the faded forcing is integrated as a whole (an early, tiny motion keeps
+    its relative accuracy); after it the response decays onto the closed-form cycle."""
+    from dmpbank.dmp._system import faded_periodic_response
+
+    t, y = _rhythm()
+    dmp = RhythmicDMP(40).fit(t, y)
+    s = (np.arange(200) / 60.0) / dmp.tau_
+    series = dmp.basis.fourier()
+    assert series is not None
+    coef = series @ dmp.weights_
+
+    def profile(phi: np.ndarray) -> np.ndarray:
+        return dmp.basis.features(phi) @ dmp.weights_
+
+    onset = 2 * np.pi
+    faded = faded_periodic_response(
+        dmp.alpha_z, dmp.beta_z, s, coef, profile, substeps=8, onset=onset
+    )
+    integrated = grid_response(dmp.alpha_z, dmp.beta_z, s, profile, substeps=8, onset=onset)
+    fine = grid_response(dmp.alpha_z, dmp.beta_z, s, profile, substeps=256, onset=onset)
+    during = s <= onset
+    np.testing.assert_allclose(faded.forced[during], integrated.forced[during], atol=1e-15)
+    np.testing.assert_allclose(faded.free, integrated.free, atol=1e-15)
+    early = slice(1, 4)  # the motion is ~1e-6 of its final size: relative accuracy matters
+    rel = np.abs(faded.forced[early] - fine.forced[early]) / np.abs(fine.forced[early]).max()
+    assert rel.max() < 0.05
+    cycle = PeriodicResponse(dmp.alpha_z, dmp.beta_z, s, coef, steady=True)
+    late = s > 4 * onset
+    np.testing.assert_allclose(faded.forced[late], cycle.forced[late], atol=1e-12)
+    np.testing.assert_allclose(faded.forcing[late], cycle.forcing[late], atol=1e-12)
+    # an onset longer than the motion: integrated throughout, as grid_response
+    whole = faded_periodic_response(
+        dmp.alpha_z, dmp.beta_z, s, coef, profile, substeps=8, onset=10 * s[-1]
+    )
+    long = grid_response(dmp.alpha_z, dmp.beta_z, s, profile, substeps=8, onset=10 * s[-1])
+    np.testing.assert_allclose(whole.forced, long.forced, atol=1e-15)
+
+
+def test_quat_to_rpy_refuses_a_zero_quaternion() -> None:
+    from dmpbank.rotations import quat_to_rpy
+
+    with pytest.raises(InputError, match="zero norm"):
+        quat_to_rpy(np.zeros((3, 4)))

@@ -137,3 +137,30 @@ def test_rollout_parts_add_up_to_the_rollout() -> None:
     for s, f, a, z in zip(spring, forced, full, alone, strict=True):
         np.testing.assert_allclose(s + f, a, atol=1e-12)
         np.testing.assert_allclose(s, z, atol=1e-12)  # the spring is the zero-forcing DMP
+
+
+def test_amplitude_when_rest_does_not_fit_or_nothing_can_shift() -> None:
+    from dmpbank.planning._improved import fit_amplitude_and_shift
+
+    n = 20
+    w = np.linspace(0, 1, n)
+    # at rest the plan pokes 1 mm above the top face; the oscillation pulls it back in
+    a = np.zeros((1, n, 3)) + np.array([-0.6, 0.0, 0.0])
+    a[0, :, 2] = WORKSPACE_MAX[2] - 0.01
+    a[0, 6:, 2] = WORKSPACE_MAX[2] + 0.001
+    q = np.zeros((1, n, 3))
+    q[0, 6:, 2] = -0.02
+    r, shift = fit_amplitude_and_shift(a, q, w, 0.0)
+    assert r[0] == 1.0 and inside_workspace((a + r[0] * q)[:, :, :])[0]
+    # no sample can be shifted (w = 0): only the per-sample bounds on r apply
+    centre = (WORKSPACE_MIN + WORKSPACE_MAX) / 2
+    a = np.broadcast_to(centre, (2, 4, 3)).copy()
+    q = np.zeros((2, 4, 3))
+    q[0, :, 2] = 0.1  # fits at full amplitude
+    q[1, :, 2] = 0.5  # z = 0.25 + 0.5 r <= 0.5 -> r = 0.5
+    r, shift = fit_amplitude_and_shift(a, q, np.zeros(4), 0.005)
+    np.testing.assert_allclose(r, [1.0, 0.5], atol=1e-8)
+    np.testing.assert_array_equal(shift, 0.0)
+    # nothing fits: the rest plan is outside and the oscillation cannot help
+    r, shift = fit_amplitude_and_shift(a + np.array([0.0, 0.0, 1.0]), q, np.zeros(4), 0.005)
+    np.testing.assert_array_equal(r, 0.0)

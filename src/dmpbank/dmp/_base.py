@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
-from dmpbank.dmp._params import resolve_meta
+from dmpbank.dmp._params import PAPER_PRESET, resolve_meta
 from dmpbank.dmp._validate import check_choice, check_positive
 from dmpbank.errors import InputError
 
@@ -69,7 +69,16 @@ class Primitive:
 
     def _setup(self, n_basis: int, preset: str | None, **given: Any) -> None:
         try:
-            key: tuple[Any, ...] | None = (type(self), n_basis, preset, *sorted(given.items()))
+            # Values with their types (True == 1 but is not the same setting), and the preset's
+            # current contents (the preset dict is public).
+            key: tuple[Any, ...] | None = (
+                type(self),
+                type(n_basis),
+                n_basis,
+                preset,
+                tuple(sorted(PAPER_PRESET.items())) if preset == "paper" else None,
+                *((name, type(value), value) for name, value in sorted(given.items())),
+            )
             hash(key)
         except TypeError:  # an unhashable value: validate it below, it is not kept
             key = None

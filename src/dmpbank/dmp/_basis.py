@@ -184,7 +184,7 @@ FOURIER_TOL = 1e-14
 @lru_cache(maxsize=64)
 def _fourier_features(basis: VonMisesBasis) -> NDArray[np.complex128] | None:
     size = 64
-    while size <= 2 * MAX_HARMONICS:
+    while size <= 4 * MAX_HARMONICS:  # the upper quarter must have decayed
         phi = 2.0 * np.pi * np.arange(size) / size
         coef = np.fft.rfft(basis.features(phi), axis=0) / size  # two-sided c_k, k = 0..size/2
         mag = np.abs(coef).max(axis=1)

@@ -360,6 +360,9 @@ class DiscreteDMP(Primitive):
         -------
         position : ndarray, shape (n_steps, n_dims) or (n_goals, n_steps, n_dims)
             The first sample is the start; the movement starts at rest.
+            For several goals, a view of a time-major array (made by one matrix product;
+            reductions along time are fast): not C-contiguous, ``np.ascontiguousarray`` it
+            where a buffer is needed.
         velocity, acceleration : ndarray, same shape
             Only with ``derivatives=True``.
         """

@@ -143,7 +143,7 @@ def _integrate(
         vec = rel[:, 1:] * sign
         sin_half = np.sqrt(np.einsum("ni,ni->n", vec, vec))[:, None]
         small = sin_half < 1e-12
-        angle = 2.0 * np.arctan2(sin_half, np.abs(rel[:, :1]))
+        angle = 2.0 * np.arctan2(sin_half, np.minimum(np.abs(rel[:, :1]), 1.0))  # as qlog
         err = vec * np.where(small, 2.0, angle / np.where(small, 1.0, sin_half))  # qlog
         de = alpha_z * (beta_z * err - ee) + ff
         return dq, de

@@ -399,6 +399,9 @@ class RhythmicDMP(Primitive):
         Returns
         -------
         position : ndarray, shape (n_steps, n_dims) or (n_anchors, n_steps, n_dims)
+            For several goals, a view of a time-major array (made by one matrix product;
+            reductions along time are fast): not C-contiguous, ``np.ascontiguousarray`` it
+            where a buffer is needed.
         velocity, acceleration : ndarray, same shape (with ``derivatives=True``)
         """
         check_fitted(self)

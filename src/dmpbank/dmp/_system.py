@@ -382,11 +382,12 @@ def faded_periodic_response(
 ) -> GridResponse:
     """:func:`grid_response` with ``onset`` for a periodic forcing, exact once faded in.
 
-    The faded forcing ``m f`` is ``f`` minus ``(1 - m) f``: the response to ``f`` from rest is
-    the closed form of :class:`PeriodicResponse`; only the part the fade removes, which is zero
-    after the onset, is integrated (first-order hold on the refined grid, and only the kernels
-    within the onset are evaluated). Its discretisation error stops growing at the onset and
-    then decays with the spring, so the motion settles on the exact limit cycle.
+    During the fade-in the faded forcing ``m f`` is integrated (first-order hold on the refined
+    grid, as :func:`grid_response`: the motion is then small and every part of it counts, so it
+    is integrated as a whole). From the end of the onset on the forcing is ``f`` itself, so the
+    state is the closed-form limit cycle of :class:`PeriodicResponse` plus the free decay of
+    the difference between the two at that instant: the hold's error stops growing at the onset
+    and dies out with the spring.
 
     Parameters
     ----------
@@ -401,22 +402,29 @@ def faded_periodic_response(
     onset : float
         Scaled time of the fade-in, > 0.
     """
-    exact = PeriodicResponse(alpha_z, beta_z, s, series, steady=False)
     fine = refine(s, substeps)
     envelope = _fade_in(fine, onset)
-    removed = np.zeros((len(fine), series.shape[1]))
-    fading = np.flatnonzero(envelope < 1.0)
-    removed[fading] = (1.0 - envelope[fading, None]) * profile(fine[fading])
     free, pull = _faded_free(alpha_z, beta_z, fine, envelope)
-    part = GridResponse(fine, free, simulate(alpha_z, beta_z, fine, removed), removed, pull)
-    part = part.every(substeps)
-    return GridResponse(
-        s,
-        part.free,
-        exact.forced - part.forced,
-        exact.forcing - part.forcing,
-        part.free_input,
-    )
+    # The window: up to the first refined sample where the fade is complete (or the end).
+    last = min(int(np.searchsorted(envelope, 1.0)), len(fine) - 1)
+    window = fine[: last + 1]
+    faded = envelope[: last + 1, None] * profile(window)
+    state = simulate(alpha_z, beta_z, window, faded)  # (last + 1, 2, n_cols), from rest
+    n_cols = series.shape[1]
+    at = np.arange(len(s)) * substeps  # refined index of every output sample
+    during = at <= last
+    forced = np.empty((len(s), 2, n_cols))
+    forcing = np.empty((len(s), n_cols))
+    forced[during] = state[at[during]]
+    forcing[during] = faded[at[during]]
+    if not during.all():
+        cycle = PeriodicResponse(alpha_z, beta_z, s, series, steady=True)
+        gap = cycle.state_at(float(window[-1])) - state[-1]  # (2, n_cols), limit cycle - state
+        later = np.flatnonzero(~during)
+        decay = free_response(alpha_z, beta_z, np.concatenate([window[-1:], s[later]]))[1:]
+        forced[later] = cycle.forced[later] - decay @ gap
+        forcing[later] = cycle.forcing[later]
+    return GridResponse(s, free[::substeps], forced, forcing, pull[::substeps])
 
 
 class _Basis(Protocol):
@@ -586,11 +594,15 @@ class PeriodicResponse:
         """``expm(A (s_k - s_0))``, shape (n_steps, 2, 2)."""
         return free_response(self.alpha_z, self.beta_z, self.s)
 
+    def state_at(self, phase: float) -> FloatArray:
+        """The limit cycle's ``(e, v)`` at one phase, shape (2, n_cols), from every term."""
+        rot = np.exp(1j * np.arange(len(self.series)) * phase)
+        return np.stack([(rot @ self._e_hat).real, (rot @ self._v_hat).real])
+
     @cached_property
     def _start_state(self) -> FloatArray:
-        """The limit cycle's ``(e, v)`` at ``s[0]``, shape (2, n_cols), from every term."""
-        first = np.exp(1j * np.arange(len(self.series)) * self.s[0])
-        return np.stack([(first @ self._e_hat).real, (first @ self._v_hat).real])
+        """The limit cycle's ``(e, v)`` at ``s[0]``, shape (2, n_cols)."""
+        return self.state_at(float(self.s[0]))
 
     @cached_property
     def _forced_e(self) -> FloatArray:

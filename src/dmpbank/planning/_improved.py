@@ -32,6 +32,7 @@ Screwing
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import lru_cache
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -186,11 +187,20 @@ def _resample(y: FloatArray, n: int) -> FloatArray:
     n_old = y.shape[1]
     if n_old == n:
         return y
-    x = np.linspace(0.0, n_old - 1, n)
-    i0 = np.minimum(np.floor(x).astype(int), n_old - 2)
-    frac = (x - i0)[None, :, None]
+    i0, frac = _resampling(n_old, n)
     out: FloatArray = y[:, i0] * (1.0 - frac) + y[:, i0 + 1] * frac
     return out
+
+
+@lru_cache(maxsize=1024)
+def _resampling(n_old: int, n: int) -> tuple[NDArray[np.intp], FloatArray]:
+    """Left neighbours and weights of :func:`_resample` (a handful of sizes recur)."""
+    x = np.linspace(0.0, n_old - 1, n)
+    i0 = np.minimum(np.floor(x).astype(np.intp), n_old - 2)
+    frac = (x - i0)[None, :, None]
+    i0.flags.writeable = False
+    frac.flags.writeable = False
+    return i0, frac
 
 
 def _prefetch_cycles(planner: Planner, idx: _CloudIndex, records: list[int]) -> None:
@@ -247,14 +257,14 @@ def fit_amplitude_and_shift(
     The plan is ``p(t) = a(t) + r q(t) + w(t) d`` (robot frame, every term linear): ``a`` the plan
     without oscillation, ``q`` the oscillation at full amplitude, ``w = 1 - spring`` the effect of
     moving the anchor by ``d`` (``|d_i| <= max_shift_m`` per axis). Where ``w = 0`` each sample
-    bounds ``r`` directly (a closed form). Elsewhere, for a given ``r`` each axis gives an interval
-    of feasible ``d_i``, ``[max_t L_t(r), min_t U_t(r)]`` with ``L_t``, ``U_t`` linear in ``r``;
-    it is non-empty and meets ``[-max_shift_m, max_shift_m]`` exactly when three convex
-    piecewise-linear functions of ``r`` are <= 0. So the feasible ``r`` form an interval
-    ``[0, r*]`` (the plan is at rest at the nail at ``r = 0``) and ``r*`` is the root of their
-    maximum, found by Newton's method from the right: on a convex piecewise-linear function it
-    decreases monotonically to the root and lands on it after a few steps (the active piece's
-    line). Vectorised over targets.
+    bounds ``r`` from below or above (a closed form). Elsewhere, for a given ``r`` each axis
+    allows the shifts ``[max_t L_t(r), min_t U_t(r)]`` with ``L_t``, ``U_t`` linear in ``r``; they
+    are non-empty and meet ``[-max_shift_m, max_shift_m]`` exactly when three convex
+    piecewise-linear functions of ``r`` are <= 0. The feasible ``r`` therefore form an interval
+    (usually ``[0, r*]``: at ``r = 0`` the plan is at rest at the nail), and its right end is the
+    root of their maximum ``G``, found by Newton's method from the right: on a convex
+    piecewise-linear function the iterates decrease monotonically to the root and land on it
+    after a few steps; a slope <= 0 where ``G > 0`` means no ``r`` fits. Vectorised over targets.
 
     Parameters
     ----------
@@ -267,21 +277,27 @@ def fit_amplitude_and_shift(
     Returns
     -------
     r : ndarray, shape (m,)
-        0 where even ``r = 0`` does not fit.
+        0 where no amplitude fits.
     shift : ndarray, shape (m, 3)
-        The feasible shift closest to zero at ``r``.
+        The feasible shift closest to zero at ``r`` (0 where none fits).
     """
     lo_box = WORKSPACE_MIN - TOLERANCE_M / 2
     hi_box = WORKSPACE_MAX + TOLERANCE_M / 2
     free = w > 1e-9
-    free[-1] = True  # (w is 1 - spring, > 0 after the start; keeps the arrays non-empty)
     m = len(a)
+    # Samples the shift cannot move: lo <= a + r q <= hi bounds r directly.
     fixed_a, fixed_q = a[:, ~free], q[:, ~free]
-    rest_ok = np.all((fixed_a >= lo_box) & (fixed_a <= hi_box), axis=(1, 2))
     with np.errstate(divide="ignore", invalid="ignore"):
-        up = np.where(fixed_q > 0, (hi_box - fixed_a) / fixed_q, np.inf)
-        down = np.where(fixed_q < 0, (lo_box - fixed_a) / fixed_q, np.inf)
-    r_cap = np.clip(np.minimum(up, down).min(axis=(1, 2), initial=np.inf), 0.0, 1.0)
+        to_hi, to_lo = (hi_box - fixed_a) / fixed_q, (lo_box - fixed_a) / fixed_q
+    rising, falling = fixed_q > 0, fixed_q < 0
+    r_top = np.minimum(np.where(rising, to_hi, np.inf), np.where(falling, to_lo, np.inf)).min(
+        axis=(1, 2), initial=1.0
+    )
+    r_bottom = np.maximum(np.where(rising, to_lo, -np.inf), np.where(falling, to_hi, -np.inf)).max(
+        axis=(1, 2), initial=0.0
+    )
+    still = ~(rising | falling)
+    fixed_ok = np.all(~still | ((fixed_a >= lo_box) & (fixed_a <= hi_box)), axis=(1, 2))
     # In shift units: L_t(r) = l0 - r k, U_t(r) = u0 - r k, with k = q / w.
     inv = 1.0 / w[free][None, :, None]
     l0 = (lo_box - a[:, free]) * inv
@@ -290,6 +306,10 @@ def fit_amplitude_and_shift(
 
     def bounds(r: FloatArray, rows: NDArray[np.intp]) -> tuple[FloatArray, ...]:
         """max L, min U (m', 3) and their slopes in r, at r (m',) for the given targets."""
+        if not free.any():  # nothing to shift: no bound from it
+            inf = np.full((len(rows), 3), np.inf)
+            flat = np.zeros((len(rows), 3))
+            return -inf, inf, flat, flat
         kk = k[rows]
         lower = l0[rows] - r[:, None, None] * kk
         upper = u0[rows] - r[:, None, None] * kk
@@ -311,30 +331,30 @@ def fit_amplitude_and_shift(
         j = g.argmax(axis=1)[:, None]
         return np.take_along_axis(g, j, 1)[:, 0], np.take_along_axis(dg, j, 1)[:, 0]
 
-    all_rows = np.arange(m)
-    zero_ok = rest_ok & (excess(np.zeros(m), all_rows)[0] <= 0.0)
-    r = np.where(zero_ok, r_cap, 0.0)
-    active = np.flatnonzero(zero_ok & (r > 0))
+    r = np.clip(r_top, 0.0, 1.0)
+    possible = fixed_ok & (r_bottom <= r)
+    active = np.flatnonzero(possible)
     for _ in range(iterations):
         if active.size == 0:
             break
         g, dg = excess(r[active], active)
         over = g > 0.0
-        if not over.any():
-            break
         rows = active[over]
-        # dg > 0 wherever g > 0 right of a feasible 0 (convexity); the step lands on the
-        # active piece's root, which is >= r* (so the iterate stays feasible-from-the-right).
-        step = np.where(dg[over] > 0, g[over] / np.where(dg[over] > 0, dg[over], 1.0), r[rows])
-        new = np.maximum(r[rows] - step, 0.0)
+        hopeless = dg[over] <= 0.0  # G > 0 and not rising: its minimum is above 0
+        possible[rows[hopeless]] = False
+        rows, g, dg = rows[~hopeless], g[over][~hopeless], dg[over][~hopeless]
+        # the step lands on the active piece's root, which is >= the right end (convexity)
+        new = r[rows] - g / dg
         stalled = new >= r[rows]  # rounding: step the last ulps down
-        new[stalled] = np.nextafter(r[rows][stalled], 0.0)
+        new[stalled] = np.nextafter(r[rows][stalled], -np.inf)
+        beyond = new < r_bottom[rows]  # the right end is below the fixed samples' bound
+        possible[rows[beyond]] = False
         r[rows] = new
-        active = rows
-    lower, upper, _, _ = bounds(r, all_rows)
+        active = rows[~beyond]
+    lower, upper, _, _ = bounds(r, np.arange(m))
     lower = np.maximum(lower, -max_shift_m)
     upper = np.minimum(upper, max_shift_m)
-    ok = zero_ok & np.all(lower <= upper, axis=1)
+    ok = possible & np.all(lower <= upper, axis=1) & (r >= 0.0)
     shift = np.where(ok[:, None], np.clip(0.0, lower, upper), 0.0)
     return np.where(ok, r, 0.0), shift
 
@@ -378,20 +398,35 @@ def _hammering(
             a, q, w = _hammer_terms(f, idx, int(record), targets[sel], starts[sel])
             r_min = smallest / float(amplitudes[int(record)])
             left = np.arange(len(sel))
-            for heading in HEADINGS_RAD:
+            # The first heading fits most targets; the others are tried together for the rest,
+            # and each target takes the first one (in HEADINGS_RAD order) that fits.
+            for headings in (HEADINGS_RAD[:1], HEADINGS_RAD[1:]):
                 if len(left) == 0:
                     break
+                n_h = len(headings)
+                turned = np.concatenate([q[left] @ _rz(h).T for h in headings])
                 r, shift = fit_amplitude_and_shift(
-                    a[left], q[left] @ _rz(heading).T, w, MAX_SHIFT_M
+                    np.tile(a[left], (n_h, 1, 1)), turned, w, MAX_SHIFT_M
                 )
+                r = r.reshape(n_h, len(left))
+                shift = shift.reshape(n_h, len(left), 3)
                 fits = r >= r_min - 1e-12
-                for i, r_i, s_i in zip(left[fits], r[fits], shift[fits], strict=True):
-                    t_i = int(sel[i])
-                    chosen[t_i] = (int(record), float(distance[t_i, j]), float(r_i), s_i, heading)
-                for i, r_i in zip(left[~fits], r[~fits], strict=True):
-                    t_i = int(sel[i])
-                    needed[t_i] = min(needed.get(t_i, np.inf), float(r_i * amplitudes[int(record)]))
-                left = left[~fits]
+                first = fits.argmax(axis=0)
+                found = fits.any(axis=0)
+                for col in np.flatnonzero(found):
+                    t_i, h_i = int(sel[left[col]]), int(first[col])
+                    chosen[t_i] = (
+                        int(record),
+                        float(distance[t_i, j]),
+                        float(r[h_i, col]),
+                        shift[h_i, col],
+                        headings[h_i],
+                    )
+                for col in np.flatnonzero(~found):
+                    t_i = int(sel[left[col]])
+                    low = float(r[:, col].min() * amplitudes[int(record)])
+                    needed[t_i] = min(needed.get(t_i, np.inf), low)
+                left = left[~found]
             still.extend(int(t) for t in sel[left])
         pending = np.array(sorted(still), dtype=int)
     refused = {
