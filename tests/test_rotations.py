@@ -74,3 +74,11 @@ def test_twist_angle_fast_path_matches_the_general_one() -> None:
     np.testing.assert_allclose(
         twist_angle(q, np.broadcast_to(ref, q.shape)), twist_angle(q, ref), atol=1e-14
     )
+
+
+def test_qmul_matrix_is_the_left_product() -> None:
+    from dmpbank.rotations import qmul_matrix
+
+    rng = np.random.default_rng(6)
+    a, b = rng.normal(size=(2, 7, 4))
+    np.testing.assert_allclose(np.einsum("nij,nj->ni", qmul_matrix(a), b), qmul(a, b), atol=1e-14)

@@ -22,6 +22,7 @@ __all__ = [
     "qlog",
     "qmean",
     "qmul",
+    "qmul_matrix",
     "qnormalize",
     "quat_to_rpy",
     "rpy_to_quat",
@@ -49,6 +50,18 @@ def qmul(a: Any, b: Any) -> FloatArray:
     out[..., 1] = aw * bx + ax * bw + ay * bz - az * by
     out[..., 2] = aw * by - ax * bz + ay * bw + az * bx
     out[..., 3] = aw * bz + ax * by - ay * bx + az * bw
+    return out
+
+
+def qmul_matrix(a: Any) -> FloatArray:
+    """Left-multiplication matrices: ``qmul(a, b) == qmul_matrix(a) @ b``, (..., 4) -> (..., 4, 4).
+
+    Turns many products by the same quaternion into one matrix product.
+    """
+    a = np.asarray(a, dtype=float)
+    w, x, y, z = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
+    rows = [(w, -x, -y, -z), (x, w, -z, y), (y, z, w, -x), (z, -y, x, w)]
+    out: FloatArray = np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
     return out
 
 
@@ -198,11 +211,7 @@ def twist_angle(q: Any, reference: Any, axis: Any = (1.0, 0.0, 0.0)) -> FloatArr
     ref = np.asarray(reference, dtype=float)
     q = np.asarray(q, dtype=float)
     if ref.shape == (4,):
-        # conj(ref) * q as one matrix product: q @ L^T, L the left-multiplication matrix of
-        # conj(ref).
-        w, x, y, z = ref
-        left_t = np.array([[w, -x, -y, -z], [x, w, -z, y], [y, z, w, -x], [z, -y, x, w]])
-        rel = qlog(q @ left_t)
+        rel = qlog(q @ qmul_matrix(qconj(ref)).T)  # conj(ref) * q as one matrix product
     else:
         rel = qlog(qmul(qconj(ref), q))
     out: FloatArray = rel @ (np.asarray(axis, dtype=float) / np.linalg.norm(axis))

@@ -30,7 +30,7 @@ from dmpbank.dmp._scaling import classic_factors, robust_maps
 from dmpbank.dmp._system import refine
 from dmpbank.dmp._validate import as_time, check_fitted, check_positive
 from dmpbank.errors import InputError
-from dmpbank.rotations import continuous, qconj, qlog, qmean, qmul
+from dmpbank.rotations import continuous, qconj, qlog, qmean, qmul, qmul_matrix
 
 __all__ = ["QuaternionDMP", "RhythmicQuaternionDMP", "limit_cycles"]
 
@@ -116,17 +116,8 @@ def _integrate(
     eta_out = np.empty((n_steps, *eta0.shape))
     q, eta = q0.copy(), eta0.copy()
     q_out[0], eta_out[0] = q, eta
-    # goal * conj(q) = q @ left_conj[j].T per trajectory j: its left-multiplication matrix
-    gw, gx, gy, gz = goal[:, 0], goal[:, 1], goal[:, 2], goal[:, 3]
-    goal_left = np.stack(
-        [
-            np.stack([gw, gx, gy, gz], 1),
-            np.stack([gx, -gw, gz, -gy], 1),
-            np.stack([gy, -gz, -gw, gx], 1),
-            np.stack([gz, gy, -gx, -gw], 1),
-        ],
-        1,
-    )  # (n, 4, 4): (goal * conj(q))_i = sum_j goal_left[:, i, j] q_j
+    # goal * conj(q) = L(goal) conj(q) = (L(goal) with its vector columns negated) q
+    goal_left = qmul_matrix(goal) * np.array([1.0, -1.0, -1.0, -1.0])  # (n, 4, 4)
 
     def rates(qq: FloatArray, ee: FloatArray, ff: FloatArray) -> tuple[FloatArray, FloatArray]:
         # Written out for speed (the loop runs per step): dq = 0.5 (0, eta) * q, i.e.

@@ -173,6 +173,17 @@ def simulate(
     return x
 
 
+def _hold_filters(
+    phi: FloatArray, g0: FloatArray, g1: FloatArray
+) -> tuple[list[FloatArray], FloatArray]:
+    """Numerators (one per state component) and denominator of the hold's IIR filters."""
+    den = np.array([1.0, -np.trace(phi), np.linalg.det(phi)])
+    # adj(zI - phi) = I z + [[-p11, p01], [p10, -p00]]
+    adj_1 = np.array([[-phi[1, 1], phi[0, 1]], [phi[1, 0], -phi[0, 0]]])
+    nums = [np.array([g1[i], g0[i] + adj_1[i] @ g1, adj_1[i] @ g0]) for i in range(2)]
+    return nums, den
+
+
 def _forced_lfilter(
     phi: FloatArray, g0: FloatArray, g1: FloatArray, forcing: FloatArray, powers: FloatArray
 ) -> FloatArray:
@@ -183,14 +194,11 @@ def _forced_lfilter(
     input before sample 0 being zero), so the free response of that state, ``powers[k] @ g1
     u[0]`` with ``powers[k] = phi^k``, is subtracted.
     """
-    den = np.array([1.0, -np.trace(phi), np.linalg.det(phi)])
-    # adj(zI - phi) = I z + [[-p11, p01], [p10, -p00]]
-    adj_1 = np.array([[-phi[1, 1], phi[0, 1]], [phi[1, 0], -phi[0, 0]]])
+    nums, den = _hold_filters(phi, g0, g1)
     out = np.empty((forcing.shape[1], 2, forcing.shape[0]))  # time last: lfilter runs along
     by_column = np.ascontiguousarray(forcing.T)  # contiguous rows, several times faster
     for i in range(2):
-        num = np.array([g1[i], g0[i] + adj_1[i] @ g1, adj_1[i] @ g0])
-        out[:, i, :] = lfilter(num, den, by_column, axis=-1)
+        out[:, i, :] = lfilter(nums[i], den, by_column, axis=-1)
     result = out.transpose(2, 1, 0)
     result -= (powers @ g1)[:, :, None] * forcing[0][None, None, :]
     return result
@@ -462,9 +470,7 @@ class GridPlan:
         powers = free_response(alpha_z, beta_z, self.fine)
         phi, g0, g1 = foh_step(alpha_z, beta_z, float(self.fine[1] - self.fine[0]))
         self.free = np.ascontiguousarray(powers[::substeps])
-        self.den = np.array([1.0, -np.trace(phi), np.linalg.det(phi)])
-        adj_1 = np.array([[-phi[1, 1], phi[0, 1]], [phi[1, 0], -phi[0, 0]]])
-        self.num = [np.array([g1[i], g0[i] + adj_1[i] @ g1, adj_1[i] @ g0]) for i in range(2)]
+        self.num, self.den = _hold_filters(phi, g0, g1)
         self.start_gain = np.ascontiguousarray((powers @ g1)[::substeps])  # (n_steps, 2)
         for arr in (self.s, self.fine, self.features, self.free, self.start_gain):
             arr.flags.writeable = False
