@@ -1,7 +1,8 @@
 """Cycle measurements shared by the dataset build and the evaluation (one definition each).
 
 * :func:`strike_mask`: the lowest point of each strike of a hammering motion;
-* :func:`cycle_ptp`: the peak-to-peak value of a signal in each complete cycle.
+* :func:`cycle_ptp`: the peak-to-peak value of a signal in each complete cycle (and
+  :func:`cycle_ptp_flat`, the same for many signals of different lengths in one pass).
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.ndimage import maximum_filter1d
 
-__all__ = ["STRIKE_PROMINENCE", "cycle_ptp", "strike_mask"]
+__all__ = ["STRIKE_PROMINENCE", "cycle_ptp", "cycle_ptp_flat", "cycle_samples", "strike_mask"]
 
 FloatArray = NDArray[np.float64]
 
@@ -56,9 +57,53 @@ def cycle_ptp(signal: FloatArray, rate_hz: float, period_s: float) -> list[Float
     -------
     list of ndarray, each of shape (n_cycles,) (empty when less than one cycle)
     """
-    per = max(2, round(period_s * rate_hz))
-    out = []
-    for s in np.atleast_2d(signal):
-        n_cycles = len(s) // per
-        out.append(np.ptp(s[: n_cycles * per].reshape(n_cycles, per), axis=1))
-    return out
+    rows = np.atleast_2d(signal)
+    n, n_steps = rows.shape
+    per = cycle_samples(rate_hz, period_s)
+    ptp, owner = cycle_ptp_flat(rows.ravel(), np.full(n, n_steps), np.full(n, per))
+    return np.split(ptp, np.searchsorted(owner, np.arange(1, n)))
+
+
+def cycle_samples(rate_hz: float, period_s: float) -> int:
+    """Samples per cycle of :func:`cycle_ptp`: the period rounded, at least 2."""
+    return max(2, round(period_s * rate_hz))
+
+
+def cycle_ptp_flat(
+    signal: FloatArray, lengths: NDArray[np.intp], per: NDArray[np.intp]
+) -> tuple[FloatArray, NDArray[np.intp]]:
+    """:func:`cycle_ptp` of many signals of different lengths and periods, in one pass.
+
+    Parameters
+    ----------
+    signal : ndarray, shape (sum(lengths),)
+        The signals one after the other.
+    lengths : ndarray of int, shape (n_signals,)
+    per : ndarray of int, shape (n_signals,)
+        Samples per cycle of each signal (:func:`cycle_samples`).
+
+    Returns
+    -------
+    ptp : ndarray, shape (n_cycles_total,)
+        Peak-to-peak value of every complete cycle, signal by signal, in time order.
+    owner : ndarray of int, shape (n_cycles_total,)
+        The signal each cycle belongs to (non-decreasing).
+    """
+    lengths = np.asarray(lengths, dtype=np.intp)
+    per = np.asarray(per, dtype=np.intp)
+    offsets = np.concatenate([[0], np.cumsum(lengths)[:-1]])
+    n_cycles = lengths // per
+    owner = np.repeat(np.arange(len(lengths)), n_cycles)
+    if owner.size == 0:
+        return np.empty(0), owner
+    first = np.concatenate([[0], np.cumsum(n_cycles)[:-1]])
+    within = np.arange(owner.size) - first[owner]  # cycle number inside its signal
+    starts = offsets[owner] + within * per[owner]
+    # Each cycle ends where the next one starts, except the last complete cycle of a signal:
+    # the samples after it (the incomplete remainder) get a segment of their own, discarded.
+    ends = starts + per[owner]
+    bounds = np.union1d(starts, ends[ends < signal.size])
+    seg = np.searchsorted(bounds, starts)  # the segment that is each cycle
+    hi = np.maximum.reduceat(signal, bounds)[seg]
+    lo = np.minimum.reduceat(signal, bounds)[seg]
+    return hi - lo, owner

@@ -112,46 +112,51 @@ def _integrate(
     steps = np.diff(s, axis=0)
     if steps.ndim == 2:
         steps = steps[:, :, None]
-    q_out = np.empty((n_steps, *q0.shape))
-    eta_out = np.empty((n_steps, *eta0.shape))
-    q, eta = q0.copy(), eta0.copy()
-    q_out[0], eta_out[0] = q, eta
+    n = len(q0)
+    out = np.empty((n_steps, n, 7))  # the state (q, eta) per sample
+    x = np.concatenate([q0, eta0], axis=1)
+    out[0] = x
     # goal * conj(q) = L(goal) conj(q) = (L(goal) with its vector columns negated) q
     goal_left = qmul_matrix(goal) * np.array([1.0, -1.0, -1.0, -1.0])  # (n, 4, 4)
+    eta4 = np.zeros((n, 4))  # (0, eta), whose left-product matrix gives dq
 
-    def rates(qq: FloatArray, ee: FloatArray, ff: FloatArray) -> tuple[FloatArray, FloatArray]:
-        # Written out for speed (the loop runs per step): dq = 0.5 (0, eta) * q, i.e.
-        # (-eta . v, w eta + eta x v) / 2, and de = alpha_z (beta_z log(g * conj(q)) - eta) + f.
-        w, x, y, z = qq[:, 0], qq[:, 1], qq[:, 2], qq[:, 3]
-        ex, ey, ez = ee[:, 0], ee[:, 1], ee[:, 2]
-        dq = np.empty_like(qq)
-        dq[:, 0] = -0.5 * (ex * x + ey * y + ez * z)
-        dq[:, 1] = 0.5 * (w * ex + ey * z - ez * y)
-        dq[:, 2] = 0.5 * (w * ey + ez * x - ex * z)
-        dq[:, 3] = 0.5 * (w * ez + ex * y - ey * x)
-        rel = np.einsum("nij,nj->ni", goal_left, qq)  # goal * conj(q)
-        sign = np.where(rel[:, :1] < 0.0, -1.0, 1.0)  # the shorter rotation
-        vec = rel[:, 1:] * sign
-        sin_half = np.sqrt(np.einsum("ni,ni->n", vec, vec))[:, None]
+    def rates(xx: FloatArray, ff: FloatArray) -> FloatArray:
+        # Few array operations per call (the loop runs per step): dq = 0.5 (0, eta) * q, and
+        # de = alpha_z (beta_z log(g * conj(q)) - eta) + f.
+        qq, ee = xx[:, :4, None], xx[:, 4:]
+        eta4[:, 1:] = ee
+        dx = np.empty_like(xx)
+        dx[:, :4] = np.matmul(eta4[:, _LEFT_INDEX] * _LEFT_SIGN, qq)[:, :, 0]
+        rel = np.matmul(goal_left, qq)[:, :, 0]  # goal * conj(q)
+        vec = rel[:, 1:] * np.where(rel[:, :1] < 0.0, -1.0, 1.0)  # the shorter rotation
+        sin_half = np.sqrt(np.sum(vec * vec, axis=1, keepdims=True))
         small = sin_half < 1e-12
         angle = 2.0 * np.arctan2(sin_half, np.minimum(np.abs(rel[:, :1]), 1.0))  # as qlog
         err = vec * np.where(small, 2.0, angle / np.where(small, 1.0, sin_half))  # qlog
-        de = alpha_z * (beta_z * err - ee) + ff
-        return dq, de
+        dx[:, 4:] = alpha_z * (beta_z * err - ee) + ff
+        return dx
 
     for k in range(n_steps - 1):
         h = steps[k]
         f0, f1 = forcing[k], forcing[k + 1]
         fm = 0.5 * (f0 + f1)
-        k1q, k1e = rates(q, eta, f0)
-        k2q, k2e = rates(q + 0.5 * h * k1q, eta + 0.5 * h * k1e, fm)
-        k3q, k3e = rates(q + 0.5 * h * k2q, eta + 0.5 * h * k2e, fm)
-        k4q, k4e = rates(q + h * k3q, eta + h * k3e, f1)
-        q = q + h / 6.0 * (k1q + 2 * k2q + 2 * k3q + k4q)
-        q /= np.linalg.norm(q, axis=1, keepdims=True)
-        eta = eta + h / 6.0 * (k1e + 2 * k2e + 2 * k3e + k4e)
-        q_out[k + 1], eta_out[k + 1] = q, eta
+        k1 = rates(x, f0)
+        k2 = rates(x + 0.5 * h * k1, fm)
+        k3 = rates(x + 0.5 * h * k2, fm)
+        k4 = rates(x + h * k3, f1)
+        x = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        x[:, :4] /= np.linalg.norm(x[:, :4], axis=1, keepdims=True)
+        out[k + 1] = x
+    q_out, eta_out = out[:, :, :4], out[:, :, 4:]
     return q_out, eta_out
+
+
+#: ``(0, e) * q == (e4[_LEFT_INDEX] * _LEFT_SIGN) @ q`` with ``e4 = (0, e)``: the quaternion
+#: product by a pure quaternion as a matrix built by one gather.
+_LEFT_INDEX = np.array([[0, 1, 2, 3], [1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]])
+_LEFT_SIGN = 0.5 * np.array(
+    [[0.0, -1.0, -1.0, -1.0], [1.0, 0.0, -1.0, 1.0], [1.0, 1.0, 0.0, -1.0], [1.0, -1.0, 1.0, 0.0]]
+)
 
 
 #: Largest |lambda h| of an RK4 step (lambda = -sqrt(alpha_z beta_z), the spring's rate):
@@ -692,34 +697,60 @@ def limit_cycles(
     """
     if not dmps:
         return []
-    grids = [d.t_ for d in dmps] if grids is None else [as_time(g) for g in grids]
-    gains = {(d.alpha_z, d.beta_z) for d in dmps}
-    if len(gains) != 1:
-        raise InputError("limit_cycles needs DMPs with equal alpha_z and beta_z")
-    alpha_z, beta_z = gains.pop()
-    phis, warm, subs = [], [], []
-    for d, g in zip(dmps, grids, strict=True):
-        check_fitted(d)
-        n_sub = _substeps(d.substeps, g, d.tau_, alpha_z, beta_z)
-        subs.append(n_sub)
-        phi = refine((g - g[0]) / d.tau_, n_sub)
-        h = float(np.median(np.diff(phi)))
-        n_warm = int(np.ceil(2.0 * np.pi / h))
-        phis.append(np.concatenate([phi[0] - h * np.arange(n_warm, 0, -1), phi]))
-        warm.append(n_warm)
-    length = max(len(p) for p in phis)
-    s = np.empty((length, len(dmps)))
-    forcing = np.empty((length, len(dmps), 3))
-    for i, (d, p) in enumerate(zip(dmps, phis, strict=True)):
-        h = p[-1] - p[-2]
-        padded = np.concatenate([p, p[-1] + h * np.arange(1, length - len(p) + 1)])
-        s[:, i] = padded
-        assert d.weights_ is not None
-        gain = 1.0 if amplitudes is None else float(amplitudes[i])
-        forcing[:, i, :] = gain * (d.basis.features(padded) @ d.weights_)
-    anchors = np.stack([d.anchor_ for d in dmps])
-    q, _ = _integrate(anchors, np.zeros((len(dmps), 3)), anchors, forcing, s, alpha_z, beta_z)
-    return [
-        q[w : w + (len(g) - 1) * n + 1 : n, i]
-        for i, (g, w, n) in enumerate(zip(grids, warm, subs, strict=True))
-    ]
+    return LimitCycles(dmps, grids).solve(amplitudes)
+
+
+class LimitCycles:
+    """The padded grids and forcing of :func:`limit_cycles`, set up once, solved at any
+    amplitudes (a calibration solves twice and sets up once).
+
+    Parameters
+    ----------
+    dmps, grids
+        As for :func:`limit_cycles` (at least one DMP).
+    """
+
+    def __init__(
+        self, dmps: list[RhythmicQuaternionDMP], grids: list[FloatArray] | None = None
+    ) -> None:
+        grids = [d.t_ for d in dmps] if grids is None else [as_time(g) for g in grids]
+        gains = {(d.alpha_z, d.beta_z) for d in dmps}
+        if len(gains) != 1:
+            raise InputError("limit_cycles needs DMPs with equal alpha_z and beta_z")
+        self.alpha_z, self.beta_z = gains.pop()
+        phis, warm, subs = [], [], []
+        for d, g in zip(dmps, grids, strict=True):
+            check_fitted(d)
+            n_sub = _substeps(d.substeps, g, d.tau_, self.alpha_z, self.beta_z)
+            subs.append(n_sub)
+            phi = refine((g - g[0]) / d.tau_, n_sub)
+            h = float(np.median(np.diff(phi)))
+            n_warm = int(np.ceil(2.0 * np.pi / h))
+            phis.append(np.concatenate([phi[0] - h * np.arange(n_warm, 0, -1), phi]))
+            warm.append(n_warm)
+        length = max(len(p) for p in phis)
+        self.s = np.empty((length, len(dmps)))
+        self.forcing = np.empty((length, len(dmps), 3))  # at amplitude 1
+        for i, (d, p) in enumerate(zip(dmps, phis, strict=True)):
+            h = p[-1] - p[-2]
+            padded = np.concatenate([p, p[-1] + h * np.arange(1, length - len(p) + 1)])
+            self.s[:, i] = padded
+            assert d.weights_ is not None
+            self.forcing[:, i, :] = d.basis.features(padded) @ d.weights_
+        self.anchors = np.stack([d.anchor_ for d in dmps])
+        self.grids, self.warm, self.subs = grids, warm, subs
+
+    def solve(self, amplitudes: list[float] | None = None) -> list[FloatArray]:
+        """The limit cycles at these forcing amplitudes (1 by default), shape (n_steps_i, 4)."""
+        forcing = self.forcing
+        if amplitudes is not None:
+            gain = np.array([float(a) for a in amplitudes])
+            forcing = gain[None, :, None] * forcing
+        n = len(self.anchors)
+        q, _ = _integrate(
+            self.anchors, np.zeros((n, 3)), self.anchors, forcing, self.s, self.alpha_z, self.beta_z
+        )
+        return [
+            q[w : w + (len(g) - 1) * k + 1 : k, i]
+            for i, (g, w, k) in enumerate(zip(self.grids, self.warm, self.subs, strict=True))
+        ]

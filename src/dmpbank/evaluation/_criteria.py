@@ -13,22 +13,27 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from numpy.typing import NDArray
 
-from dmpbank._cycles import cycle_ptp, strike_mask
+from dmpbank._cycles import cycle_ptp_flat, cycle_samples, strike_mask
 from dmpbank.evaluation_grid import held_samples, inside_workspace
-from dmpbank.rotations import qmean, twist_angle
+from dmpbank.rotations import qconj, qlog, qmul, qnormalize
 
 __all__ = [
     "GOAL_TOLERANCE_M",
     "ROTATION_FRACTION",
     "cycle_rotations",
+    "cycle_rotations_flat",
     "judge_discrete",
     "judge_hammering",
     "judge_screwing",
+    "screwing_held",
     "strike_mask",
     "strike_points",
+    "turned_enough",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -90,6 +95,9 @@ def judge_hammering(
 def cycle_rotations(quat: FloatArray, rate_hz: float, period_s: float) -> list[FloatArray]:
     """Peak-to-peak rotation about the tool axis (body x) in every complete cycle, radians.
 
+    The twist of each sample about the tool axis is measured from the plan's mean orientation
+    (Markley's average, :func:`dmpbank.rotations.qmean`).
+
     Parameters
     ----------
     quat : ndarray, shape (n, n_steps, 4)
@@ -99,8 +107,67 @@ def cycle_rotations(quat: FloatArray, rate_hz: float, period_s: float) -> list[F
     -------
     list of ndarray, each of shape (n_cycles,)
     """
-    twists = np.stack([twist_angle(q, qmean(q)) for q in quat])
-    return cycle_ptp(twists, rate_hz, period_s)
+    n = len(quat)
+    ptp, owner = cycle_rotations_flat(
+        list(quat), np.full(n, float(rate_hz)), np.full(n, float(period_s))
+    )
+    return np.split(ptp, np.searchsorted(owner, np.arange(1, n)))
+
+
+def cycle_rotations_flat(
+    quats: Sequence[FloatArray], rate_hz: FloatArray, period_s: FloatArray
+) -> tuple[FloatArray, NDArray[np.intp]]:
+    """:func:`cycle_rotations` of many orientations of different lengths and periods at once.
+
+    Parameters
+    ----------
+    quats : sequence of ndarray, each of shape (n_steps_i, 4)
+    rate_hz, period_s : ndarray, shape (n_quats,)
+
+    Returns
+    -------
+    rotation : ndarray, shape (n_cycles_total,)
+        Every complete cycle's rotation, orientation by orientation.
+    owner : ndarray of int, shape (n_cycles_total,)
+        The orientation each cycle belongs to (non-decreasing).
+    """
+    lengths = np.array([len(q) for q in quats], dtype=np.intp)
+    q = np.concatenate(quats).astype(float, copy=False)
+    offsets = np.concatenate([[0], np.cumsum(lengths)[:-1]])
+    unit = qnormalize(q)
+    scatter = np.add.reduceat(unit[:, :, None] * unit[:, None, :], offsets, axis=0)
+    mean = np.linalg.eigh(scatter)[1][:, :, -1]  # Markley's mean of each orientation
+    mean *= np.where(mean[:, :1] < 0, -1.0, 1.0)
+    owner_of_sample = np.repeat(np.arange(len(quats)), lengths)
+    twist = qlog(qmul(qconj(mean)[owner_of_sample], q))[:, 0]  # about the body x axis
+    per = [cycle_samples(r, p) for r, p in zip(rate_hz, period_s, strict=True)]
+    return cycle_ptp_flat(twist, lengths, np.array(per, dtype=np.intp))
+
+
+def turned_enough(
+    quats: Sequence[FloatArray],
+    rate_hz: FloatArray,
+    period_s: FloatArray,
+    demonstrated_rad: FloatArray,
+) -> BoolArray:
+    """The screwing turn criterion for many orientations at once.
+
+    Parameters
+    ----------
+    quats : sequence of ndarray, each of shape (n_steps_i, 4)
+    rate_hz, period_s, demonstrated_rad : ndarray, shape (n_quats,)
+
+    Returns
+    -------
+    turned : ndarray of bool, shape (n_quats,)
+        At least one complete cycle, and every one turning by at least
+        :data:`ROTATION_FRACTION` of ``demonstrated_rad``.
+    """
+    rotation, owner = cycle_rotations_flat(quats, rate_hz, period_s)
+    n = len(quats)
+    short = rotation < ROTATION_FRACTION * np.asarray(demonstrated_rad, dtype=float)[owner]
+    has_cycle = np.bincount(owner, minlength=n) > 0
+    return np.asarray(has_cycle & (np.bincount(owner[short], minlength=n) == 0), dtype=bool)
 
 
 def judge_screwing(
@@ -128,14 +195,34 @@ def judge_screwing(
     turned : ndarray of bool, shape (n,)
         At least one complete cycle, each >= 90 % of ``demonstrated_rad``.
     """
+    one = np.ones(1)
+    if quat.ndim == 2:  # one orientation shared by every plan: judged once
+        turned = np.full(
+            len(position),
+            turned_enough([quat], rate_hz * one, period_s * one, demonstrated_rad * one)[0],
+        )
+    else:
+        n = len(quat)
+        turned = turned_enough(
+            list(quat), np.full(n, rate_hz), np.full(n, period_s), np.full(n, demonstrated_rad)
+        )
+    return screwing_held(position, screws), turned
+
+
+def screwing_held(position: FloatArray, screws: FloatArray) -> BoolArray:
+    """The first screwing criterion: inside the workspace and within 15 mm of the screw
+    throughout.
+
+    Parameters
+    ----------
+    position : ndarray, shape (n, n_steps, 3)
+        A pose held in place may be a broadcast view (judged on its one sample).
+    screws : ndarray, shape (n, 3)
+
+    Returns
+    -------
+    held : ndarray of bool, shape (n,)
+    """
     held = held_samples(position)
     near = np.linalg.norm(held - screws[:, None, :], axis=2).max(axis=1) < GOAL_TOLERANCE_M
-    shared = quat.ndim == 2
-    cycles = cycle_rotations(quat[None] if shared else quat, rate_hz, period_s)
-    turned = np.array(
-        [len(c) > 0 and bool(np.all(c >= ROTATION_FRACTION * demonstrated_rad)) for c in cycles],
-        dtype=bool,
-    )
-    if shared:
-        turned = np.full(len(position), bool(turned[0]))
-    return inside_workspace(position) & near, turned
+    return inside_workspace(held) & near

@@ -11,7 +11,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from dmpbank.evaluation._criteria import judge_discrete, judge_hammering, judge_screwing
+from dmpbank.evaluation._criteria import (
+    judge_discrete,
+    judge_hammering,
+    screwing_held,
+    turned_enough,
+)
 from dmpbank.evaluation_grid import P0, grid_targets
 from dmpbank.planning import METHODS, Planner
 from dmpbank.tasks import SUBTASKS
@@ -98,7 +103,9 @@ def evaluate_subtask(
     second = np.zeros(n, dtype=bool)
     emitted = np.zeros(n, dtype=bool)
     deviation = np.full(n, np.nan)
-    for g in batch.groups:
+    if family == "screwing":
+        turned = _screwing_turns(idx, batch.groups)
+    for i_group, g in enumerate(batch.groups):
         sel = g.indices
         emitted[sel] = True
         if family == "discrete":
@@ -109,14 +116,7 @@ def evaluate_subtask(
                 g.position, targets[sel], 1.0 / float(g.t[1] - g.t[0]), period
             )
         else:
-            assert g.quaternion is not None
-            period = idx.dmp(g.variant, g.record).period_s_
-            demo = float(idx.cloud.table["amplitude"][g.record])
-            # a group shares one orientation (a broadcast view): judge it once
-            quat = g.quaternion[0] if g.quaternion.strides[0] == 0 else g.quaternion
-            ins, ok = judge_screwing(
-                g.position, quat, targets[sel], 1.0 / float(g.t[1] - g.t[0]), period, demo
-            )
+            ins, ok = screwing_held(g.position, targets[sel]), turned[i_group]
         inside[sel] = ins
         second[sel] = ok
         if g.shape_deviation is not None:
@@ -148,6 +148,37 @@ def evaluate_subtask(
         shape_deviation_p90_mm=dev_p90,
         refusals=refusals,
     )
+
+
+def _screwing_turns(idx: Any, groups: Sequence[Any]) -> list[Any]:
+    """The turn criterion of every group's plans (one pass over all of them).
+
+    A group whose plans share one orientation (a broadcast view, as both methods give) is
+    judged once; otherwise every plan is.
+
+    Returns
+    -------
+    list
+        Per group, a bool (shared orientation) or an ndarray of bool, shape (m,).
+    """
+    quats, rates, periods, demos, owner = [], [], [], [], []
+    for i, g in enumerate(groups):
+        quat = g.quaternion
+        assert quat is not None
+        rows = [quat[0]] if quat.strides[0] == 0 else list(quat)
+        quats.extend(rows)
+        rates.extend([1.0 / float(g.t[1] - g.t[0])] * len(rows))
+        periods.extend([float(idx.dmp(g.variant, g.record).period_s_)] * len(rows))
+        demos.extend([float(idx.cloud.table["amplitude"][g.record])] * len(rows))
+        owner.extend([i] * len(rows))
+    if not quats:
+        return []
+    ok = turned_enough(quats, np.array(rates), np.array(periods), np.array(demos))
+    out: list[Any] = []
+    for i, g in enumerate(groups):
+        mine = ok[np.asarray(owner) == i]
+        out.append(bool(mine[0]) if g.quaternion.strides[0] == 0 else mine)
+    return out
 
 
 def evaluate(

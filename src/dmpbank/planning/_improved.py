@@ -38,7 +38,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from dmpbank.dmp import DiscreteDMP, RhythmicDMP, RhythmicQuaternionDMP, limit_cycles
+from dmpbank.dmp import DiscreteDMP, RhythmicDMP, RhythmicQuaternionDMP
+from dmpbank.dmp._quaternion import LimitCycles
 from dmpbank.evaluation_grid import TOLERANCE_M, WORKSPACE_MAX, WORKSPACE_MIN
 from dmpbank.rotations import qmul, quat_to_rpy
 
@@ -215,17 +216,22 @@ def _prefetch_cycles(planner: Planner, idx: _CloudIndex, records: list[int]) -> 
     if not todo:
         return
     dmps: list[RhythmicQuaternionDMP] = [idx.dmp("orientation", r) for r in todo]
-    cycles = limit_cycles(dmps)
+    problem = LimitCycles(dmps)
+    cycles = problem.solve()
     if idx.cloud.family == "screwing":
-        from dmpbank.evaluation._criteria import cycle_rotations
+        from dmpbank.evaluation._criteria import cycle_rotations_flat
 
+        rates = np.array([1.0 / float(d.t_[1] - d.t_[0]) for d in dmps])
+        periods = np.array([d.period_s_ for d in dmps])
+        rotation, owner = cycle_rotations_flat(cycles, rates, periods)
+        bounds = np.searchsorted(owner, np.arange(len(dmps) + 1))
         gains = []
-        for r, d, cyc in zip(todo, dmps, cycles, strict=True):
-            rate = 1.0 / float(d.t_[1] - d.t_[0])
-            obtained = float(np.median(cycle_rotations(cyc[None], rate, d.period_s_)[0]))
+        for i, r in enumerate(todo):
+            mine = rotation[bounds[i] : bounds[i + 1]]
+            obtained = float(np.median(mine)) if len(mine) else float("nan")
             demonstrated = float(idx.cloud.table["amplitude"][r])
             gains.append(demonstrated / obtained if obtained > 1e-9 else 1.0)
-        cycles = limit_cycles(dmps, amplitudes=gains)
+        cycles = problem.solve(gains)
     rot = planner.frame.rotation_quat_wxyz()
     for r, cycle in zip(todo, cycles, strict=True):
         quat = qmul(rot, cycle)

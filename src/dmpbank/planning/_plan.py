@@ -268,12 +268,21 @@ class Planner:
 
             return improved_batch(self, idx, targets_r, starts_r, query)
         distance, nearest = idx.tree.query(query)
+        records = np.unique(nearest)
+        cycles = _OrientationCycles(self, idx, records) if idx.cloud.family == "screwing" else None
         groups = []
-        for record in np.unique(nearest):
+        for record in records:
             sel = np.flatnonzero(nearest == record)
             groups.append(
                 self._rollout(
-                    idx, int(record), targets_r[sel], starts_r[sel], sel, distance[sel], derivatives
+                    idx,
+                    int(record),
+                    targets_r[sel],
+                    starts_r[sel],
+                    sel,
+                    distance[sel],
+                    derivatives,
+                    cycles,
                 )
             )
         return BatchResult(groups, {})
@@ -287,6 +296,7 @@ class Planner:
         sel: NDArray[np.intp],
         distance: FloatArray,
         derivatives: bool,
+        cycles: _OrientationCycles | None = None,
     ) -> Batch:
         """The paper's rollout of one record for several targets (robot frame in and out)."""
         f = self.frame
@@ -326,15 +336,10 @@ class Planner:
                 pos = pos.copy()
                 vel, acc = np.zeros_like(pos), np.zeros_like(pos)
 
+        bank = cycles if cycles is not None else _OrientationCycles(self, idx, [record])
+
         def orientation() -> FloatArray:
-            key = ("rpy-cycle", record)  # one per record, whatever the target
-            if key not in idx.cache:
-                rpy_dmp: RhythmicDMP = idx.dmp("rpy-paper", record)
-                quat = qmul(f.rotation_quat_wxyz(), rpy_to_quat(rpy_dmp.rollout(grid)))
-                quat.flags.writeable = False
-                idx.cache[key] = quat
-            out: FloatArray = idx.cache[key]
-            return out
+            return bank(record)
 
         return Batch(
             sel,
@@ -347,6 +352,36 @@ class Planner:
             acc,
             orientation=orientation,
         )
+
+
+class _OrientationCycles:
+    """The paper method's orientation of each record of a screwing batch (robot frame).
+
+    One per record, whatever the target: the record's ``rpy-paper`` DMP on its limit cycle,
+    as quaternions. Computed for every record of the batch together when the first one is
+    read (one conversion over all of them), and kept in the index's cache.
+    """
+
+    def __init__(self, planner: Planner, idx: _CloudIndex, records: Any) -> None:
+        self.planner = planner
+        self.idx = idx
+        self.records = [int(r) for r in records]
+
+    def __call__(self, record: int) -> FloatArray:
+        cache = self.idx.cache
+        if ("rpy-cycle", record) not in cache:
+            todo = [r for r in self.records if ("rpy-cycle", r) not in cache]
+            if record not in todo:
+                todo.append(record)
+            dmps = [self.idx.dmp("rpy-paper", r) for r in todo]
+            rpy = np.concatenate([d.rollout(d.t_) for d in dmps])
+            quat = qmul(self.planner.frame.rotation_quat_wxyz(), rpy_to_quat(rpy))
+            quat.flags.writeable = False
+            ends = np.cumsum([len(d.t_) for d in dmps])
+            for r, part in zip(todo, np.split(quat, ends[:-1]), strict=True):
+                cache[("rpy-cycle", r)] = part
+        out: FloatArray = cache[("rpy-cycle", record)]
+        return out
 
 
 class Batch:
