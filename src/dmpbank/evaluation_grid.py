@@ -9,8 +9,10 @@ __all__ = [
     "P0",
     "WORKSPACE_MAX",
     "WORKSPACE_MIN",
+    "extremes",
     "grid_targets",
     "held_samples",
+    "inside_box",
     "inside_workspace",
 ]
 
@@ -45,6 +47,31 @@ def held_samples(position: NDArray[np.float64]) -> NDArray[np.float64]:
     return position
 
 
+def extremes(position: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Lowest and highest coordinate of each trajectory along time.
+
+    Parameters
+    ----------
+    position : ndarray, shape (..., n_steps, 3)
+        A rollout's time-major view reduces over contiguous rows; a held pose (see
+        :func:`held_samples`) over its one sample.
+
+    Returns
+    -------
+    lo, hi : ndarray, shape (..., 3)
+        NaN where a coordinate is NaN at some sample.
+    """
+    position = held_samples(np.asarray(position, dtype=float))
+    return position.min(axis=-2), position.max(axis=-2)
+
+
+def inside_box(lo: NDArray[np.float64], hi: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Whether trajectories with these :func:`extremes` (..., 3) stay in the closed box
+    (1e-9 m tolerance); False where an extreme is NaN. Shape (...)."""
+    ok = (lo >= WORKSPACE_MIN - TOLERANCE_M) & (hi <= WORKSPACE_MAX + TOLERANCE_M)
+    return np.asarray(ok.all(axis=-1), dtype=bool)
+
+
 def inside_workspace(position: NDArray[np.float64]) -> NDArray[np.bool_]:
     """Whether every sample of each trajectory lies in the closed box (1e-9 m tolerance).
 
@@ -55,14 +82,6 @@ def inside_workspace(position: NDArray[np.float64]) -> NDArray[np.bool_]:
     Returns
     -------
     inside : ndarray of bool, shape (...)
+        Computed from the :func:`extremes` along time (:func:`inside_box`).
     """
-    position = held_samples(np.asarray(position, dtype=float))
-    lo = WORKSPACE_MIN - TOLERANCE_M
-    hi = WORKSPACE_MAX + TOLERANCE_M
-    if position.ndim == 3 and position.swapaxes(0, 1).flags.c_contiguous:
-        # Time-major memory (a rollout's output): the extremes along time are contiguous
-        # reductions, and only they are compared with the box.
-        ok = (position.min(axis=-2) >= lo) & (position.max(axis=-2) <= hi)
-        return np.asarray(ok.all(axis=-1), dtype=bool)
-    ok = (position >= lo) & (position <= hi)
-    return np.asarray(ok.all(axis=(-1, -2)), dtype=bool)
+    return inside_box(*extremes(position))

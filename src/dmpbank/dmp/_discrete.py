@@ -40,6 +40,38 @@ class DegenerateDemoWarning(UserWarning):
     """A demonstration cannot be represented as the chosen formulation asks (e.g. g = y0)."""
 
 
+def _coefficients(goals: FloatArray, d_new: FloatArray, maps_t: FloatArray) -> FloatArray:
+    n, n_dims = d_new.shape
+    # C_j = [g_j; -(g_j - y0_j); M_j^T] (see assemble)
+    coef = np.empty((n, 2 + n_dims, n_dims))
+    coef[:, 0] = goals
+    coef[:, 1] = -d_new
+    coef[:, 2:] = maps_t
+    return coef
+
+
+def classic_coefficients(d_demo: FloatArray, goals: FloatArray, starts: FloatArray) -> FloatArray:
+    """Superposition coefficients of classic rollouts (paper Eq. 2), many at once.
+
+    Parameters
+    ----------
+    d_demo : ndarray, shape (n_dims,) or (n, n_dims)
+        Demonstrated ``g - y0``: of one DMP, or of each rollout's DMP.
+    goals, starts : ndarray, shape (n, n_dims) (or (1, n_dims), broadcast)
+
+    Returns
+    -------
+    coef : ndarray, shape (n, 2 + n_dims, n_dims)
+        ``C_j = [g_j; -(g_j - y0_j); diag(classic_factors)]`` of
+        :func:`~dmpbank.dmp._system.assemble`.
+    """
+    n = max(len(starts), len(goals))
+    n_dims = goals.shape[1]
+    d_new = np.broadcast_to(goals - starts, (n, n_dims))
+    k = classic_factors(d_demo, d_new)  # (n, d)
+    return _coefficients(goals, d_new, k[:, :, None] * np.eye(n_dims)[None])
+
+
 class DiscreteDMP(Primitive):
     """A point-to-point movement primitive.
 
@@ -440,30 +472,43 @@ class DiscreteDMP(Primitive):
             raise InputError(
                 f"start has {len(starts)} rows and goal has {len(goals)}; they must broadcast"
             )
-        n = max(len(starts), len(goals))
         grid = self.t_ if (t is None or t is self.t_) else as_time(t)
         tau = float(grid[-1] - grid[0])
         resp = self._response(grid)
+        return resp, self._coefficients(goals, starts), tau, single_goal and single_start
 
-        d_new = np.broadcast_to(goals - starts, (n, n_dims))
+    def _coefficients(self, goals: FloatArray, starts: FloatArray) -> FloatArray:
+        """``C_j`` of :func:`~dmpbank.dmp._system.assemble` for validated goals and starts."""
+        n_dims = self.n_dims
         d_ref = self.goal_ - self.start_
         if self.formulation == "classic":
-            k = classic_factors(d_ref, d_new)  # (n, d)
-            maps_t = k[:, :, None] * np.eye(n_dims)[None]
-        else:
-            maps_t = robust_maps(
-                d_ref,
-                d_new,
-                vertical_axis=self._vertical(n_dims),
-                extent=self.extent_,
-                closed_tol=self.closed_tol,
-            ).transpose(0, 2, 1)
-        # C_j = [g_j; -(g_j - y0_j); M_j^T] (see assemble)
-        coef = np.empty((n, 2 + n_dims, n_dims))
-        coef[:, 0] = goals
-        coef[:, 1] = -d_new
-        coef[:, 2:] = maps_t
-        return resp, coef, tau, single_goal and single_start
+            return classic_coefficients(d_ref, goals, starts)
+        n = max(len(starts), len(goals))
+        d_new = np.broadcast_to(goals - starts, (n, n_dims))
+        maps_t = robust_maps(
+            d_ref,
+            d_new,
+            vertical_axis=self._vertical(n_dims),
+            extent=self.extent_,
+            closed_tol=self.closed_tol,
+        ).transpose(0, 2, 1)
+        return _coefficients(goals, d_new, maps_t)
+
+    def response(self, t: Any = None) -> GridResponse:
+        """The responses on a time grid that every rollout on it superposes (computed once).
+
+        A rollout to goals ``g_j`` from starts ``y0_j`` is ``assemble(response, C_j, ...)``
+        (:func:`dmpbank.dmp._system.assemble`) with the coefficients of
+        :func:`classic_coefficients` (classic formulation); the tau of that grid is its span.
+
+        Parameters
+        ----------
+        t : array_like, shape (n_steps,), optional
+            The demonstrated grid by default.
+        """
+        check_fitted(self)
+        grid = self.t_ if (t is None or t is self.t_) else as_time(t)
+        return self._response(grid)
 
     # ------------------------------------------------------------------ persistence
     def to_arrays(self) -> dict[str, Any]:

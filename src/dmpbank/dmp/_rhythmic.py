@@ -113,6 +113,33 @@ def estimate_period(t: Any, y: Any, *, min_periods: float = 1.5, n_harmonics: in
     return float(res.x)
 
 
+def rhythmic_coefficients(
+    anchors: FloatArray, starts: FloatArray | None, amplitude: float = 1.0
+) -> FloatArray:
+    """Superposition coefficients of rhythmic rollouts, many at once.
+
+    Parameters
+    ----------
+    anchors : ndarray, shape (n, n_dims)
+    starts : ndarray, shape (n, n_dims) (or (1, n_dims), broadcast), or None
+        Initial positions at rest; None on the limit cycle (no initial error).
+    amplitude : float
+        ``r`` of Eq. 4.
+
+    Returns
+    -------
+    coef : ndarray, shape (n, 2 + n_dims, n_dims)
+        ``C_j = [a_j; y0_j - a_j; r I]`` of :func:`~dmpbank.dmp._system.assemble`.
+    """
+    n_dims = anchors.shape[1]
+    n = len(anchors) if starts is None else max(len(starts), len(anchors))
+    coef = np.empty((n, 2 + n_dims, n_dims))
+    coef[:, 0] = anchors
+    coef[:, 1] = 0.0 if starts is None else starts - anchors
+    coef[:, 2:] = amplitude * np.eye(n_dims)
+    return coef
+
+
 class RhythmicDMP(Primitive):
     """A periodic movement primitive (paper Eq. 1, 4, 5).
 
@@ -428,11 +455,7 @@ class RhythmicDMP(Primitive):
                 "onset_s needs a start (without one the rollout is on the limit cycle)"
             )
         resp = self._response(grid, steady, onset)
-        # C_j = [anchor_j; e0_j; r I] (see assemble)
-        coef = np.empty((max(len(starts), len(anchors)), 2 + n_dims, n_dims))
-        coef[:, 0] = anchors
-        coef[:, 1] = 0.0 if steady else starts - anchors
-        coef[:, 2:] = r * np.eye(n_dims)
+        coef = rhythmic_coefficients(anchors, None if steady else starts, r)
         out = assemble(
             resp,
             coef,
@@ -447,6 +470,32 @@ class RhythmicDMP(Primitive):
         if isinstance(out, tuple):
             return out[0][0], out[1][0], out[2][0]
         return out[0]
+
+    def response(self, t: Any = None, *, steady: bool = False, onset_s: float = 0.0) -> Response:
+        """The responses on a time grid that every rollout on it superposes (computed once).
+
+        A rollout about anchors ``a_j`` from starts ``y0_j`` is ``assemble(response, C_j,
+        alpha_z, beta_z, tau_, ...)`` (:func:`dmpbank.dmp._system.assemble`) with the
+        coefficients of :func:`rhythmic_coefficients`.
+
+        Parameters
+        ----------
+        t : array_like, shape (n_steps,), optional
+            The demonstrated grid by default.
+        steady : bool
+            On the limit cycle from the first sample (a rollout without ``start``); otherwise
+            from rest.
+        onset_s : float
+            As for :meth:`rollout` (only from rest).
+        """
+        check_fitted(self)
+        grid = self.t_ if (t is None or t is self.t_) else as_time(t)
+        onset = self._onset(onset_s)
+        if onset > 0 and steady:
+            raise InputError(
+                "onset_s needs a start (without one the rollout is on the limit cycle)"
+            )
+        return self._response(grid, steady, onset)
 
     def to_arrays(self) -> dict[str, Any]:
         """The fitted DMP as plain arrays and scalars.

@@ -38,6 +38,7 @@ __all__ = [
     "demo_derivatives",
     "faded_periodic_response",
     "foh_step",
+    "fold_transform",
     "free_response",
     "grid_plan",
     "grid_response",
@@ -661,6 +662,29 @@ def _superpose(rows: FloatArray, coef: FloatArray) -> FloatArray:
     return out
 
 
+def fold_transform(coef: FloatArray, transform: tuple[FloatArray, FloatArray]) -> FloatArray:
+    """Coefficients ``C_j`` of :func:`assemble` whose superposition is mapped by ``y -> R y + p``.
+
+    ``C_j R^T`` (one matrix product for all ``j``) with ``p`` added to the goal row: the rows'
+    first column is 1 for positions and 0 for velocities and accelerations, so only positions
+    move by ``p``.
+
+    Parameters
+    ----------
+    coef : ndarray, shape (n, 2 + n_dims, n_dims)
+    transform : (ndarray (n_dims, n_dims), ndarray (n_dims,))
+
+    Returns
+    -------
+    ndarray, shape (n, 2 + n_dims, n_dims)
+        A new array.
+    """
+    rot, shift = transform
+    out = (coef.reshape(-1, coef.shape[2]) @ rot.T).reshape(coef.shape)
+    out[:, 0, :] += shift
+    return out
+
+
 def assemble(
     resp: Response,
     coef: FloatArray,
@@ -698,9 +722,7 @@ def assemble(
     velocity, acceleration : ndarray, same shape (with ``derivatives``)
     """
     if transform is not None:
-        rot, shift = transform
-        coef = (coef.reshape(-1, coef.shape[2]) @ rot.T).reshape(coef.shape)  # one GEMM
-        coef[:, 0, :] += shift
+        coef = fold_transform(coef, transform)
     position = _superpose(resp.position_rows, coef)
     if not derivatives:
         return position

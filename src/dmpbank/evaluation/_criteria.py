@@ -27,12 +27,15 @@ __all__ = [
     "ROTATION_FRACTION",
     "cycle_rotations",
     "cycle_rotations_flat",
+    "goal_reached",
     "judge_discrete",
     "judge_hammering",
     "judge_screwing",
+    "screw_distance",
     "screwing_held",
     "strike_mask",
     "strike_points",
+    "strikes_hit",
     "turned_enough",
 ]
 
@@ -59,8 +62,13 @@ def judge_discrete(position: FloatArray, goals: FloatArray) -> tuple[BoolArray, 
     goal_reached : ndarray of bool, shape (n,)
         ``|p(t_f) - g| < 15 mm``.
     """
-    end = np.linalg.norm(position[:, -1] - goals, axis=1)
-    return inside_workspace(position), end < GOAL_TOLERANCE_M
+    return inside_workspace(position), goal_reached(position[:, -1], goals)
+
+
+def goal_reached(end: FloatArray, goals: FloatArray) -> BoolArray:
+    """The paper's second criterion, ``|p(t_f) - g| < 15 mm``, for (n, 3) end points."""
+    out: BoolArray = np.linalg.norm(end - goals, axis=1) < GOAL_TOLERANCE_M
+    return out
 
 
 def strike_points(position: FloatArray, rate_hz: float, period_s: float) -> list[FloatArray]:
@@ -85,11 +93,19 @@ def judge_hammering(
     strikes_ok : ndarray of bool, shape (n,)
         At least one strike, and every strike's lowest point within 15 mm of the nail.
     """
+    return inside_workspace(position), strikes_hit(position, nails, rate_hz, period_s)
+
+
+def strikes_hit(
+    position: FloatArray, nails: FloatArray, rate_hz: float, period_s: float
+) -> BoolArray:
+    """The second hammering criterion: at least one strike, and every strike's lowest point
+    within 15 mm of the nail (:func:`strike_mask`), shape (n,)."""
     mask = strike_mask(position, rate_hz, period_s)
     plan, sample = np.nonzero(mask)  # only the strikes' lowest points are measured
     miss = np.linalg.norm(position[plan, sample] - nails[plan], axis=1) >= GOAL_TOLERANCE_M
-    ok = mask.any(axis=1) & (np.bincount(plan[miss], minlength=len(position)) == 0)
-    return inside_workspace(position), ok
+    out: BoolArray = mask.any(axis=1) & (np.bincount(plan[miss], minlength=len(position)) == 0)
+    return out
 
 
 def cycle_rotations(quat: FloatArray, rate_hz: float, period_s: float) -> list[FloatArray]:
@@ -223,6 +239,11 @@ def screwing_held(position: FloatArray, screws: FloatArray) -> BoolArray:
     -------
     held : ndarray of bool, shape (n,)
     """
+    return inside_workspace(position) & (screw_distance(position, screws) < GOAL_TOLERANCE_M)
+
+
+def screw_distance(position: FloatArray, screws: FloatArray) -> FloatArray:
+    """Largest distance of each plan's tool position from its screw, metres, shape (n,)."""
     held = held_samples(position)
-    near = np.linalg.norm(held - screws[:, None, :], axis=2).max(axis=1) < GOAL_TOLERANCE_M
-    return inside_workspace(held) & near
+    out: FloatArray = np.linalg.norm(held - screws[:, None, :], axis=2).max(axis=1)
+    return out

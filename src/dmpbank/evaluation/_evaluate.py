@@ -12,12 +12,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dmpbank.evaluation._criteria import (
-    judge_discrete,
-    judge_hammering,
-    screwing_held,
+    GOAL_TOLERANCE_M,
+    goal_reached,
+    screw_distance,
+    strikes_hit,
     turned_enough,
 )
-from dmpbank.evaluation_grid import P0, grid_targets
+from dmpbank.evaluation_grid import P0, extremes, grid_targets, inside_box
 from dmpbank.planning import METHODS, Planner
 from dmpbank.tasks import SUBTASKS
 
@@ -99,28 +100,36 @@ def evaluate_subtask(
     starts = P0 if family == "discrete" else targets
     batch = planner.batch(task, subtask, targets, starts, method, derivatives=False)
     n = len(targets)
-    inside = np.zeros(n, dtype=bool)
     second = np.zeros(n, dtype=bool)
     emitted = np.zeros(n, dtype=bool)
     deviation = np.full(n, np.nan)
+    # Per plan: its extremes along time (the workspace test is made on them for all plans at
+    # once), and what the second criterion needs.
+    lo, hi = np.full((n, 3), np.nan), np.full((n, 3), np.nan)
+    end = np.full((n, 3), np.nan)
+    far = np.full(n, np.nan)
     if family == "screwing":
         turned = _screwing_turns(idx, batch.groups)
     for i_group, g in enumerate(batch.groups):
         sel = g.indices
         emitted[sel] = True
+        lo[sel], hi[sel] = extremes(g.position)
         if family == "discrete":
-            ins, ok = judge_discrete(g.position, targets[sel])
+            end[sel] = g.position[:, -1]
         elif family == "hammering":
             period = idx.dmp(g.variant, g.record).period_s_
-            ins, ok = judge_hammering(
-                g.position, targets[sel], 1.0 / float(g.t[1] - g.t[0]), period
-            )
+            rate = 1.0 / float(g.t[1] - g.t[0])
+            second[sel] = strikes_hit(g.position, targets[sel], rate, period)
         else:
-            ins, ok = screwing_held(g.position, targets[sel]), turned[i_group]
-        inside[sel] = ins
-        second[sel] = ok
+            far[sel] = screw_distance(g.position, targets[sel])
+            second[sel] = turned[i_group]
         if g.shape_deviation is not None:
             deviation[sel] = g.shape_deviation
+    inside = inside_box(lo, hi) & emitted
+    if family == "discrete":
+        second = goal_reached(end, targets) & emitted
+    elif family == "screwing":
+        inside &= far < GOAL_TOLERANCE_M
     success = inside & second & emitted
     dev = dev_p90 = None
     n_constrained = None

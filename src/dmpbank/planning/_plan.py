@@ -20,6 +20,9 @@ from scipy.spatial import cKDTree
 
 from dmpbank.dataset import PointCloud
 from dmpbank.dmp import DiscreteDMP, RhythmicDMP, RhythmicQuaternionDMP
+from dmpbank.dmp._discrete import classic_coefficients
+from dmpbank.dmp._rhythmic import rhythmic_coefficients
+from dmpbank.dmp._system import assemble, fold_transform
 from dmpbank.errors import InputError
 from dmpbank.evaluation_grid import P0, inside_workspace
 from dmpbank.planning._frame import FrameMap, default_frame_map
@@ -257,7 +260,22 @@ class Planner:
         if method not in METHODS:
             raise InputError(f"unknown method {method!r}; valid methods: {', '.join(METHODS)}")
         targets_r = np.atleast_2d(np.asarray(targets, dtype=float))
-        starts_r = np.broadcast_to(np.asarray(starts, dtype=float), targets_r.shape)
+        if targets_r.ndim != 2 or targets_r.shape[1] != 3:
+            raise InputError(
+                f"targets must be (n, 3) points in metres, got shape {targets_r.shape}"
+            )
+        try:
+            starts_r = np.broadcast_to(np.asarray(starts, dtype=float), targets_r.shape)
+        except ValueError:
+            raise InputError(
+                f"starts must be one point or one per target {targets_r.shape}, got shape "
+                f"{np.shape(starts)}"
+            ) from None
+        for name, arr in (("targets", targets_r), ("starts", starts_r)):
+            bad = ~np.isfinite(arr).all(axis=1)
+            if bad.any():
+                i = int(np.argmax(bad))
+                raise InputError(f"{name}[{i}] must be finite, got {arr[i].tolist()}")
         idx = self.index(task, subtask)
         if idx.cloud.family == "discrete":
             query = np.concatenate([starts_r, targets_r], axis=1)
@@ -269,73 +287,103 @@ class Planner:
             return improved_batch(self, idx, targets_r, starts_r, query)
         distance, nearest = idx.tree.query(query)
         records = np.unique(nearest)
-        cycles = _OrientationCycles(self, idx, records) if idx.cloud.family == "screwing" else None
-        groups = []
-        for record in records:
-            sel = np.flatnonzero(nearest == record)
-            groups.append(
-                self._rollout(
-                    idx,
-                    int(record),
-                    targets_r[sel],
-                    starts_r[sel],
-                    sel,
-                    distance[sel],
-                    derivatives,
-                    cycles,
-                )
+        which = np.searchsorted(records, nearest)  # each target's record, as a position
+        order = np.argsort(which, kind="stable")  # targets grouped by record, in query order
+        bounds = np.searchsorted(which[order], np.arange(len(records) + 1))
+        coef = self._paper_coefficients(idx, records, which, targets_r, starts_r)
+        cycles = None if idx.cloud.family == "discrete" else _OrientationCycles(self, idx, records)
+        groups = [
+            self._rollout(
+                idx,
+                int(record),
+                order[bounds[i] : bounds[i + 1]],
+                targets_r,
+                distance,
+                derivatives,
+                coef,
+                cycles,
             )
+            for i, record in enumerate(records)
+        ]
         return BatchResult(groups, {})
+
+    def _paper_coefficients(
+        self,
+        idx: _CloudIndex,
+        records: NDArray[np.intp],
+        which: NDArray[np.intp],
+        targets: FloatArray,
+        starts: FloatArray,
+    ) -> FloatArray | None:
+        """The superposition coefficients of every target's paper plan (robot frame out).
+
+        For all targets at once (each with its record's demonstrated displacement or anchor
+        offset), with the frame map folded in (:func:`~dmpbank.dmp._system.fold_transform`);
+        a record's plans are then one matrix product of its response rows. None for screwing
+        (the tool is held at the screw: nothing to superpose).
+        """
+        f = self.frame
+        family = idx.cloud.family
+        if family == "discrete":
+            dmps: list[DiscreteDMP] = [idx.dmp("paper", int(r)) for r in records]
+            goals, origins = f.to_shoulder(targets), f.to_shoulder(starts)
+            if all(d.formulation == "classic" for d in dmps):
+                d_demo = np.stack([d.goal_ - d.start_ for d in dmps])[which]
+                coef = classic_coefficients(d_demo, goals, origins)
+            else:
+                coef = np.empty((len(targets), 5, 3))
+                for i, d in enumerate(dmps):
+                    sel = which == i
+                    coef[sel] = d._coefficients(goals[sel], origins[sel])
+        elif family == "hammering":
+            pdmps: list[RhythmicDMP] = [idx.dmp("position-paper", int(r)) for r in records]
+            # the anchor lies above the nail as in the record, so the strikes reach it
+            offset = np.stack([d.anchor_ for d in pdmps]) - idx.cloud.keys()[records]
+            anchors = f.to_shoulder(targets) + offset[which]
+            coef = rhythmic_coefficients(anchors, f.to_shoulder(starts))
+        else:
+            return None
+        return fold_transform(coef, (f.rotation, f.translation_m))
 
     def _rollout(
         self,
         idx: _CloudIndex,
         record: int,
-        targets: FloatArray,
-        starts: FloatArray,
         sel: NDArray[np.intp],
+        targets: FloatArray,
         distance: FloatArray,
         derivatives: bool,
-        cycles: _OrientationCycles | None = None,
+        coef: FloatArray | None,
+        cycles: _OrientationCycles | None,
     ) -> Batch:
-        """The paper's rollout of one record for several targets (robot frame in and out)."""
-        f = self.frame
-        to_robot = (f.rotation, f.translation_m)  # folded into the rollout's superposition
+        """The paper's plans of the targets ``sel`` that selected ``record`` (robot frame)."""
         family = idx.cloud.family
         vel = acc = None
+        out: FloatArray | tuple[FloatArray, FloatArray, FloatArray]
         if family == "discrete":
+            assert coef is not None
             dmp: DiscreteDMP = idx.dmp("paper", record)
-            goals, origins = f.to_shoulder(targets), f.to_shoulder(starts)
-            if derivatives:
-                pos, vel, acc = dmp.rollout(
-                    goals, start=origins, derivatives=True, transform=to_robot
-                )
-            else:
-                pos = dmp.rollout(goals, start=origins, transform=to_robot)
-            return Batch(sel, record, "paper", distance, dmp.t_ - dmp.t_[0], pos, vel, acc)
-        n = len(targets)
+            tau = float(dmp.t_[-1] - dmp.t_[0])
+            out = assemble(dmp.response(), coef[sel], dmp.alpha_z, dmp.beta_z, tau, derivatives)
+            pos, vel, acc = out if isinstance(out, tuple) else (out, None, None)
+            return Batch(sel, record, "paper", distance[sel], dmp.t_ - dmp.t_[0], pos, vel, acc)
+        n = len(sel)
         if family == "hammering":
+            assert coef is not None
             variant = "position-paper"
             pdmp: RhythmicDMP = idx.dmp(variant, record)
             grid = pdmp.t_
-            key_h = idx.cloud.keys()[record]
-            anchors = f.to_shoulder(targets) + (pdmp.anchor_ - key_h)  # strikes lie below g
-            origins = f.to_shoulder(starts)
-            if derivatives:
-                pos, vel, acc = pdmp.rollout(
-                    grid, anchor=anchors, start=origins, derivatives=True, transform=to_robot
-                )
-            else:
-                pos = pdmp.rollout(grid, anchor=anchors, start=origins, transform=to_robot)
+            resp = pdmp.response(steady=False)
+            out = assemble(resp, coef[sel], pdmp.alpha_z, pdmp.beta_z, pdmp.tau_, derivatives)
+            pos, vel, acc = out if isinstance(out, tuple) else (out, None, None)
         else:
             variant = "rpy-paper"
             grid = idx.dmp(variant, record).t_
             # The tool stays at the screw: one position per target, repeated in time.
-            pos = np.broadcast_to(targets[:, None, :], (n, len(grid), 3))
+            pos = np.broadcast_to(targets[sel][:, None, :], (n, len(grid), 3))
             if derivatives:
                 pos = pos.copy()
                 vel, acc = np.zeros_like(pos), np.zeros_like(pos)
-
         bank = cycles if cycles is not None else _OrientationCycles(self, idx, [record])
 
         def orientation() -> FloatArray:
@@ -345,7 +393,7 @@ class Planner:
             sel,
             record,
             variant,
-            distance,
+            distance[sel],
             grid - grid[0],
             pos,
             vel,
