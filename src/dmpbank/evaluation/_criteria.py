@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from dmpbank._cycles import cycle_ptp_flat, cycle_samples, strike_mask
 from dmpbank.evaluation_grid import held_samples, inside_workspace
-from dmpbank.rotations import qconj, qlog, qmul, qnormalize
+from dmpbank.rotations import qconj, qlog, qmul_matrix, qnormalize
 
 __all__ = [
     "GOAL_TOLERANCE_M",
@@ -148,14 +148,17 @@ def cycle_rotations_flat(
         The orientation each cycle belongs to (non-decreasing).
     """
     lengths = np.array([len(q) for q in quats], dtype=np.intp)
-    q = np.concatenate(quats).astype(float, copy=False)
-    offsets = np.concatenate([[0], np.cumsum(lengths)[:-1]])
-    unit = qnormalize(q)
-    scatter = np.add.reduceat(unit[:, :, None] * unit[:, None, :], offsets, axis=0)
-    mean = np.linalg.eigh(scatter)[1][:, :, -1]  # Markley's mean of each orientation
+    # Markley's mean of each orientation: the top eigenvector of its scatter matrix
+    units = [qnormalize(q) for q in quats]
+    scatter = np.stack([u.T @ u for u in units])
+    mean = np.linalg.eigh(scatter)[1][:, :, -1]
     mean *= np.where(mean[:, :1] < 0, -1.0, 1.0)
-    owner_of_sample = np.repeat(np.arange(len(quats)), lengths)
-    twist = qlog(qmul(qconj(mean)[owner_of_sample], q))[:, 0]  # about the body x axis
+    # conj(mean) * q, one small product per orientation, then the rotation vector of all
+    left = qmul_matrix(qconj(mean))  # (n_quats, 4, 4)
+    rel = np.concatenate(
+        [np.asarray(q, dtype=float) @ m.T for q, m in zip(quats, left, strict=True)]
+    )
+    twist = qlog(rel)[:, 0]  # about the body x axis
     per = [cycle_samples(r, p) for r, p in zip(rate_hz, period_s, strict=True)]
     return cycle_ptp_flat(twist, lengths, np.array(per, dtype=np.intp))
 
