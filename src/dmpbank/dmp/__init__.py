@@ -29,7 +29,7 @@ from dmpbank.dmp._discrete import DegenerateDemoWarning, DiscreteDMP
 from dmpbank.dmp._params import PAPER_PRESET
 from dmpbank.dmp._quaternion import QuaternionDMP, RhythmicQuaternionDMP, limit_cycles
 from dmpbank.dmp._rhythmic import RhythmicDMP, estimate_period
-from dmpbank.dmp._system import foh_step, grid_plan
+from dmpbank.dmp._system import _frequency_response, foh_step, grid_plan
 
 
 def clear_caches() -> None:
@@ -38,13 +38,15 @@ def clear_caches() -> None:
     Discrete DMPs share what their responses on a time grid do not owe to the weights
     (``_system.grid_plan``), rhythmic DMPs the Fourier series of their kernels
     (``VonMisesBasis.fourier``); the first-order-hold matrices of each grid step
-    (``_system.foh_step``) and the validation of each meta-parameter set are kept too. Each DMP
+    (``_system.foh_step``), the spring's frequency response (``_system._frequency_response``)
+    and the validation of each meta-parameter set are kept too. Each DMP
     object also keeps its own responses per grid. Clear before timing a cold start; results do
     not depend on it.
     """
     grid_plan.cache_clear()
     _fourier_features.cache_clear()
     foh_step.cache_clear()
+    _frequency_response.cache_clear()
     _VALIDATED.clear()
 
 

@@ -44,6 +44,7 @@ __all__ = [
     "grid_response",
     "harmonics",
     "is_uniform",
+    "real_part_of_sum",
     "refine",
     "simulate",
     "terms_needed",
@@ -544,6 +545,35 @@ def harmonics(s: FloatArray, n_harmonics: int) -> NDArray[np.complex128]:
     return rows
 
 
+def real_part_of_sum(table: NDArray[np.complex128], coef: NDArray[np.complex128]) -> FloatArray:
+    """``Re(table @ coef)`` as one real matrix product, shape (n_rows, n_cols).
+
+    ``Re(sum_k t_k c_k) = sum_k (Re t_k Re c_k - Im t_k Im c_k)``: the table's real and
+    imaginary parts, interleaved in memory, multiply the interleaved ``(Re c, -Im c)``
+    without a copy of the table.
+
+    Parameters
+    ----------
+    table : ndarray of complex, shape (n_rows, n_terms), C-contiguous
+    coef : ndarray of complex, shape (n_terms, n_cols)
+    """
+    n_terms, n_cols = coef.shape
+    paired = np.empty((n_terms, 2, n_cols))
+    paired[:, 0] = coef.real
+    paired[:, 1] = -coef.imag
+    out: FloatArray = table.view(np.float64) @ paired.reshape(2 * n_terms, n_cols)
+    return out
+
+
+@lru_cache(maxsize=64)
+def _frequency_response(alpha_z: float, beta_z: float, n_terms: int) -> NDArray[np.complex128]:
+    """``H(k) = 1 / (alpha_z beta_z - k^2 + i alpha_z k)``, shape (n_terms,), read-only."""
+    k = np.arange(n_terms)
+    out: NDArray[np.complex128] = 1.0 / (alpha_z * beta_z - k**2 + 1j * alpha_z * k)
+    out.flags.writeable = False
+    return out
+
+
 class PeriodicResponse:
     """Responses to a 2 pi periodic forcing given by its Fourier series, in closed form.
 
@@ -585,16 +615,18 @@ class PeriodicResponse:
         self.s = s
         self.steady = bool(steady)
         self.series = series
-        k = np.arange(len(series))
-        gain = 1.0 / (self.alpha_z * self.beta_z - k**2 + 1j * self.alpha_z * k)
+        gain = _frequency_response(self.alpha_z, self.beta_z, len(series))
         self._e_hat = series * gain[:, None]
-        self._v_hat = self._e_hat * (1j * k)[:, None]
+
+    @cached_property
+    def _v_hat(self) -> NDArray[np.complex128]:
+        out: NDArray[np.complex128] = self._e_hat * (1j * np.arange(len(self.series)))[:, None]
+        return out
 
     def _sum(self, coef: NDArray[np.complex128]) -> FloatArray:
         """``Re(sum_k coef[k] exp(i k s_j))`` at every sample, shape (n_steps, n_cols)."""
         n = terms_needed(coef)
-        out: FloatArray = (harmonics(self.s, n) @ coef[:n]).real
-        return out
+        return real_part_of_sum(harmonics(self.s, n), coef[:n])
 
     @cached_property
     def free(self) -> FloatArray:
