@@ -47,6 +47,7 @@ __all__ = [
     "real_part_of_sum",
     "refine",
     "simulate",
+    "superposition_rows",
     "terms_needed",
 ]
 
@@ -569,9 +570,9 @@ def real_part_of_sum(table: NDArray[np.complex128], coef: NDArray[np.complex128]
 def _frequency_response(alpha_z: float, beta_z: float, n_terms: int) -> NDArray[np.complex128]:
     """``H(k) = 1 / (alpha_z beta_z - k^2 + i alpha_z k)``, shape (n_terms,), read-only."""
     k = np.arange(n_terms)
-    out: NDArray[np.complex128] = 1.0 / (alpha_z * beta_z - k**2 + 1j * alpha_z * k)
-    out.flags.writeable = False
-    return out
+    gain = np.asarray(1.0 / (alpha_z * beta_z - k**2 + 1j * alpha_z * k), dtype=complex)
+    gain.flags.writeable = False
+    return gain
 
 
 class PeriodicResponse:
@@ -755,9 +756,26 @@ def assemble(
     """
     if transform is not None:
         coef = fold_transform(coef, transform)
-    position = _superpose(resp.position_rows, coef)
+    rows = superposition_rows(resp, alpha_z, beta_z, tau, derivatives)
     if not derivatives:
-        return position
+        return _superpose(rows[0], coef)
+    position, velocity, acceleration = (_superpose(r, coef) for r in rows)
+    return position, velocity, acceleration
+
+
+def superposition_rows(
+    resp: Response, alpha_z: float, beta_z: float, tau: float, derivatives: bool
+) -> list[FloatArray]:
+    """The rows ``B(k)`` that :func:`assemble` multiplies by the coefficients ``C_j``.
+
+    Returns
+    -------
+    list of ndarray, each of shape (n_steps, 2 + n_cols)
+        Position rows, and with ``derivatives`` the velocity and acceleration rows (per second
+        of the grid whose temporal scale is ``tau``).
+    """
+    if not derivatives:
+        return [resp.position_rows]
     n_steps = len(resp.s)
     zeros = np.zeros((n_steps, 1))
     b_e = np.concatenate([zeros, resp.free[:, 0, :1], resp.forced[:, 0, :]], axis=1)
@@ -765,4 +783,4 @@ def assemble(
     pull = zeros if resp.free_input is None else resp.free_input[:, None]
     b_u = np.concatenate([zeros, pull, resp.forcing], axis=1)
     b_a = (-alpha_z * beta_z * b_e - alpha_z * b_v + b_u) / tau**2
-    return position, _superpose(b_v / tau, coef), _superpose(b_a, coef)
+    return [resp.position_rows, b_v / tau, b_a]

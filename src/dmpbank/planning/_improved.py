@@ -40,6 +40,7 @@ from numpy.typing import NDArray
 
 from dmpbank.dmp import DiscreteDMP, RhythmicDMP, RhythmicQuaternionDMP
 from dmpbank.dmp._quaternion import LimitCycles
+from dmpbank.dmp._system import _superpose, fold_transform, superposition_rows
 from dmpbank.evaluation_grid import TOLERANCE_M, WORKSPACE_MAX, WORKSPACE_MIN
 from dmpbank.rotations import qmul, quat_to_rpy
 
@@ -84,28 +85,50 @@ def max_gain(base: FloatArray, delta: FloatArray, axis: tuple[int, ...]) -> Floa
     return out
 
 
-def _discrete_parts(
+def _inside_clean(lo: FloatArray, hi: FloatArray) -> NDArray[np.bool_]:
+    """Extremes (..., 3) inside the box with half the tolerance (where :func:`max_gain` gives
+    1 for every axis: the plan is used unchanged)."""
+    ok = (lo >= WORKSPACE_MIN - TOLERANCE_M / 2) & (hi <= WORKSPACE_MAX + TOLERANCE_M / 2)
+    return np.asarray(ok.all(axis=-1), dtype=bool)
+
+
+def _record_plans(
     planner: Planner,
     idx: _CloudIndex,
     record: int,
-    targets: FloatArray,
+    goals: FloatArray,
     starts: FloatArray,
-    derivatives: bool,
-) -> tuple[list[FloatArray], list[FloatArray], FloatArray, FloatArray]:
-    """Spring and forced parts of a record's robust plans (robot frame), gains and deviation."""
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """A record's robust plans (robot frame) as rows and coefficients, and how far each must
+    be flattened.
+
+    Returns
+    -------
+    coef : ndarray, shape (m, 5, 3)
+        Superposition coefficients (frame map folded in) of the plans to ``goals`` from
+        ``starts`` (shoulder frame): ``rows @ coef[j]`` is plan ``j``.
+    gain : ndarray, shape (m, 3)
+        Per robot axis the gain of the forced part that keeps the plan inside (1: unchanged;
+        :func:`max_gain`).
+    need : ndarray, shape (m,)
+        RMS distance (m) between the plan and the flattened one (0 where unchanged).
+    """
     f = planner.frame
     dmp: DiscreteDMP = idx.dmp("robust", record)
-    base_r, forced = dmp.rollout_parts(
-        f.to_shoulder(targets),
-        start=f.to_shoulder(starts),
-        derivatives=derivatives,
-        transform=(f.rotation, f.translation_m),
-    )
-    gain = max_gain(base_r[0], forced[0], axis=(1,))  # (m, 3)
-    deviation = np.sqrt(
-        np.mean(np.sum(((1.0 - gain[:, None, :]) * forced[0]) ** 2, axis=2), axis=1)
-    )
-    return base_r, forced, gain, deviation
+    coef = fold_transform(dmp._coefficients(goals, starts), (f.rotation, f.translation_m))
+    rows = dmp.response().position_rows
+    plan = _superpose(rows, coef)  # (m, n, 3), a view of a time-major array
+    gain = np.ones((len(coef), 3))
+    need = np.zeros(len(coef))
+    bad = np.flatnonzero(~_inside_clean(plan.min(axis=1), plan.max(axis=1)))
+    if bad.size:
+        spring = _superpose(rows[:, :2], coef[bad, :2])
+        forced = _superpose(rows[:, 2:], coef[bad, 2:])
+        gain[bad] = max_gain(spring, forced, axis=(1,))
+        need[bad] = np.sqrt(
+            np.mean(np.sum(((1.0 - gain[bad, None, :]) * forced) ** 2, axis=2), axis=1)
+        )
+    return coef, gain, need
 
 
 def _discrete(
@@ -114,20 +137,28 @@ def _discrete(
     targets: FloatArray,
     starts: FloatArray,
     query: FloatArray,
+    derivatives: bool,
 ) -> BatchResult:
     from dmpbank.planning._plan import Batch, BatchResult
 
+    f = planner.frame
+    n_targets = len(query)
     k = min(N_CANDIDATES, idx.cloud.n_records)
     distance, cand = idx.tree.query(query, k=k)
-    distance, cand = distance.reshape(len(query), k), cand.reshape(len(query), k)
-    # How much each candidate would have to be flattened (one pass, positions only; one
-    # rollout per record for every target that has it among its candidates).
-    dev = np.empty((len(query), k))
+    distance, cand = distance.reshape(n_targets, k), cand.reshape(n_targets, k)
+    goals_h, starts_h = f.to_shoulder(targets), f.to_shoulder(starts)
+    # Every (target, candidate): how much it would have to be flattened (one product of the
+    # record's rows per record; the gains only where a plan leaves the box).
+    dev = np.empty((n_targets, k))
+    gain = np.empty((n_targets, k, 3))
+    coef = np.empty((n_targets, k, 5, 3))
     flat = cand.ravel()
-    for record in np.unique(flat):
-        rows, cols = np.divmod(np.flatnonzero(flat == record), k)
-        *_, need = _discrete_parts(planner, idx, int(record), targets[rows], starts[rows], False)
-        dev[rows, cols] = need
+    order = np.argsort(flat, kind="stable")
+    records, first = np.unique(flat[order], return_index=True)
+    for record, pairs in zip(records, np.split(order, first[1:]), strict=True):
+        rows, cols = np.divmod(pairs, k)
+        c, g, need = _record_plans(planner, idx, int(record), goals_h[rows], starts_h[rows])
+        coef[rows, cols], gain[rows, cols], dev[rows, cols] = c, g, need
     # Blend (equal weights) the candidates that fit unchanged; where none does, take the one
     # that needs the least flattening (the nearer one on ties).
     fits = dev <= 1e-12
@@ -136,14 +167,19 @@ def _discrete(
     best = np.argmin(dev + 1e-6 * np.arange(k)[None, :], axis=1)
     weights[none] = 0.0
     weights[none, best[none]] = 1.0
-    owner = cand[np.arange(len(query)), np.argmax(weights > 0, axis=1)]  # the blend's clock
+    use = np.argmax(weights > 0, axis=1)
+    owner = cand[np.arange(n_targets), use]  # the blend's clock
+    # A blend of unchanged plans is not flattened; a flattened plan is used alone.
+    deviation_all = np.where(none, dev[np.arange(n_targets), best], 0.0)
+    # The forced part of each robot axis scaled by its gain (linear in the coefficients).
+    coef[:, :, 2:, :] *= gain[:, :, None, :]
+    n_out = 3 if derivatives else 1
     groups = []
     for record in np.unique(owner):
         sel = np.flatnonzero(owner == record)
         dmp: DiscreteDMP = idx.dmp("robust", int(record))
         n0, tau0 = len(dmp.t_), dmp.tau_
-        total = np.zeros((2, 3, len(sel), n0, 3))  # (constrained, free) x (p, v, a)
-        gains = np.zeros((len(sel), 3))
+        total = np.zeros((n_out, n0, len(sel), 3))  # time-major, as every rollout
         use_rows, use_cols = np.nonzero(weights[sel] > 0)
         others = cand[sel[use_rows], use_cols]
         for other in np.unique(others):
@@ -152,18 +188,18 @@ def _discrete(
             pick = others == other
             rows, cols = use_rows[pick], use_cols[pick]
             sub = sel[rows]
-            base, forced, gain, _ = _discrete_parts(
-                planner, idx, int(other), targets[sub], starts[sub], True
-            )
-            ratio = idx.dmp("robust", int(other)).tau_ / tau0
-            w = weights[sub, cols][:, None, None]
-            g = gain[:, None, :]
-            for d in range(3):
-                scale = w * ratio**d  # derivatives on the blend's clock
-                total[0, d, rows] += _resample(base[d] + g * forced[d], n0) * scale
-                total[1, d, rows] += _resample(base[d] + forced[d], n0) * scale
-            gains[rows] += weights[sub, cols][:, None] * gain
-        deviation = np.sqrt(np.mean(np.sum((total[0, 0] - total[1, 0]) ** 2, axis=2), axis=1))
+            odmp: DiscreteDMP = idx.dmp("robust", int(other))
+            tau = float(odmp.t_[-1] - odmp.t_[0])
+            parts = superposition_rows(odmp.response(), odmp.alpha_z, odmp.beta_z, tau, derivatives)
+            ratio = odmp.tau_ / tau0
+            c = coef[sub, cols] * weights[sub, cols][:, None, None]
+            flat_c = c.transpose(1, 0, 2).reshape(5, -1)
+            for d, part in enumerate(parts):
+                # resampled to the blend's clock: derivatives scale by the ratio of durations
+                resampled = _resample_rows(part, n0) * ratio**d
+                total[d, :, rows] += (resampled @ flat_c).reshape(n0, len(rows), 3).swapaxes(0, 1)
+        weighted_gain = np.einsum("mk,mkd->md", weights[sel], gain[sel])
+        out = total.transpose(0, 2, 1, 3)  # (n_out, m, n0, 3) views
         groups.append(
             Batch(
                 sel,
@@ -171,31 +207,32 @@ def _discrete(
                 "robust",
                 distance[sel, 0],
                 dmp.t_ - dmp.t_[0],
-                total[0, 0],
-                total[0, 1],
-                total[0, 2],
+                out[0],
+                out[1] if derivatives else None,
+                out[2] if derivatives else None,
                 None,
                 None,
-                deviation,
-                gains,
+                deviation_all[sel],
+                weighted_gain,
             )
         )
     return BatchResult(groups, {})
 
 
-def _resample(y: FloatArray, n: int) -> FloatArray:
-    """(m, n_old, 3) -> (m, n, 3), linear in normalised time (both ends kept exactly)."""
-    n_old = y.shape[1]
+def _resample_rows(rows: FloatArray, n: int) -> FloatArray:
+    """(n_old, n_cols) -> (n, n_cols), linear in normalised time (both ends kept exactly)."""
+    n_old = len(rows)
     if n_old == n:
-        return y
+        return rows
     i0, frac = _resampling(n_old, n)
-    out: FloatArray = y[:, i0] * (1.0 - frac) + y[:, i0 + 1] * frac
+    w = frac[0]
+    out: FloatArray = rows[i0] * (1.0 - w) + rows[i0 + 1] * w
     return out
 
 
 @lru_cache(maxsize=1024)
 def _resampling(n_old: int, n: int) -> tuple[NDArray[np.intp], FloatArray]:
-    """Left neighbours and weights of :func:`_resample` (a handful of sizes recur)."""
+    """Left neighbours and weights of :func:`_resample_rows` (a handful of sizes recur)."""
     x = np.linspace(0.0, n_old - 1, n)
     i0 = np.minimum(np.floor(x).astype(np.intp), n_old - 2)
     frac = (x - i0)[None, :, None]
@@ -581,11 +618,16 @@ def improved_batch(
     targets: FloatArray,
     starts: FloatArray,
     query: FloatArray,
+    derivatives: bool = True,
 ) -> BatchResult:
-    """Method ``dmpbank`` for one point cloud (see the module docstring)."""
+    """Method ``dmpbank`` for one point cloud (see the module docstring).
+
+    Without ``derivatives`` the plans have no velocities and accelerations (None), as for
+    method ``paper``.
+    """
     family = idx.cloud.family
     if family == "discrete":
-        return _discrete(planner, idx, targets, starts, query)
+        return _discrete(planner, idx, targets, starts, query, derivatives)
     if family == "hammering":
         return _hammering(planner, idx, targets, starts, query)
     return _screwing(planner, idx, targets, starts, query)

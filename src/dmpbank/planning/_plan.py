@@ -248,9 +248,9 @@ class Planner:
         method : str
             One of :data:`METHODS`.
         derivatives : bool
-            Method ``paper``: also compute velocities and accelerations (False leaves them
-            None, for callers that judge positions only, such as :func:`evaluate
-            <dmpbank.evaluation.evaluate>`). Method ``dmpbank`` always computes them.
+            Also compute velocities and accelerations (False leaves them None, for callers
+            that judge positions only, such as :func:`evaluate
+            <dmpbank.evaluation.evaluate>`).
 
         Returns
         -------
@@ -284,7 +284,7 @@ class Planner:
         if method == "dmpbank":
             from dmpbank.planning._improved import improved_batch
 
-            return improved_batch(self, idx, targets_r, starts_r, query)
+            return improved_batch(self, idx, targets_r, starts_r, query, derivatives)
         distance, nearest = idx.tree.query(query)
         records = np.unique(nearest)
         which = np.searchsorted(records, nearest)  # each target's record, as a position
