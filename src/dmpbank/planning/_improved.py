@@ -356,14 +356,13 @@ def fit_amplitude_and_shift(
         kk = k[rows]
         lower = l0[rows] - r[:, None, None] * kk
         upper = u0[rows] - r[:, None, None] * kk
-        i_lo = lower.argmax(axis=1)[:, None, :]
-        i_up = upper.argmin(axis=1)[:, None, :]
-        take = np.take_along_axis
+        i_lo, i_up = lower.argmax(axis=1), upper.argmin(axis=1)  # (m', 3)
+        at = np.arange(len(rows))[:, None], np.arange(3)[None, :]
         return (
-            take(lower, i_lo, 1)[:, 0],
-            take(upper, i_up, 1)[:, 0],
-            -take(kk, i_lo, 1)[:, 0],
-            -take(kk, i_up, 1)[:, 0],
+            lower[at[0], i_lo, at[1]],
+            upper[at[0], i_up, at[1]],
+            -kk[at[0], i_lo, at[1]],
+            -kk[at[0], i_up, at[1]],
         )
 
     def excess(r: FloatArray, rows: NDArray[np.intp]) -> tuple[FloatArray, FloatArray]:
@@ -371,8 +370,9 @@ def fit_amplitude_and_shift(
         lower, upper, d_lower, d_upper = bounds(r, rows)
         g = np.concatenate([lower - upper, lower - max_shift_m, -max_shift_m - upper], axis=1)
         dg = np.concatenate([d_lower - d_upper, d_lower, -d_upper], axis=1)
-        j = g.argmax(axis=1)[:, None]
-        return np.take_along_axis(g, j, 1)[:, 0], np.take_along_axis(dg, j, 1)[:, 0]
+        j = g.argmax(axis=1)
+        at = np.arange(len(g))
+        return g[at, j], dg[at, j]
 
     r = np.clip(r_top, 0.0, 1.0)
     possible = fixed_ok & (r_bottom <= r)
@@ -417,6 +417,7 @@ def _hammering(
     targets: FloatArray,
     starts: FloatArray,
     query: FloatArray,
+    derivatives: bool,
 ) -> BatchResult:
     from dmpbank.planning._plan import Batch, BatchResult
 
@@ -507,28 +508,22 @@ def _hammering(
         nails_h, starts_h = f.to_shoulder(targets[sel]), f.to_shoulder(starts[sel])
         grid = pdmp.t_
         onset = ONSET_PERIODS * pdmp.period_s_
-        rest = pdmp.rollout(
-            grid, anchor=nails_h, start=starts_h, amplitude=0.0, derivatives=True, onset_s=onset
-        )
-        full = pdmp.rollout(
-            grid,
-            anchor=nails_h + offset,
-            start=starts_h,
-            amplitude=1.0,
-            derivatives=True,
-            onset_s=onset,
-        )
+
+        rest = _rolled(pdmp, nails_h, starts_h, 0.0, onset, derivatives)
+        full = _rolled(pdmp, nails_h + offset, starts_h, 1.0, onset, derivatives)
         w = 1.0 - pdmp.spring_response(grid, onset_s=onset)
-        dw = np.gradient(w, grid)
-        ddw = np.gradient(dw, grid)
+        ws = [w]
+        if derivatives:
+            ws.append(np.gradient(w, grid))
+            ws.append(np.gradient(ws[1], grid))
         rr = r[:, None, None]
         terms = []
-        for a0, a1, wk in zip(rest, full, (w, dw, ddw), strict=True):
+        for a0, a1, wk in zip(rest, full, ws, strict=True):
             osc = f.vectors_to_robot(a1 - a0) @ rot.T
             terms.append(rr * osc + wk[None, :, None] * shift[:, None, :])
         position = f.to_robot(rest[0]) + terms[0]
-        velocity = f.vectors_to_robot(rest[1]) + terms[1]
-        acceleration = f.vectors_to_robot(rest[2]) + terms[2]
+        velocity = f.vectors_to_robot(rest[1]) + terms[1] if derivatives else None
+        acceleration = f.vectors_to_robot(rest[2]) + terms[2] if derivatives else None
         groups.append(
             Batch(
                 sel,
@@ -544,6 +539,23 @@ def _hammering(
             )
         )
     return BatchResult(groups, refused)
+
+
+def _rolled(
+    pdmp: RhythmicDMP,
+    anchors: FloatArray,
+    starts: FloatArray,
+    amplitude: float,
+    onset_s: float,
+    derivatives: bool,
+) -> tuple[FloatArray, ...]:
+    """Faded-in rollouts on the record's grid: ``(position,)`` or with velocity and
+    acceleration."""
+    if derivatives:
+        return pdmp.rollout(
+            pdmp.t_, anchors, starts, amplitude=amplitude, derivatives=True, onset_s=onset_s
+        )
+    return (pdmp.rollout(pdmp.t_, anchors, starts, amplitude=amplitude, onset_s=onset_s),)
 
 
 def _rz(angle: float) -> FloatArray:
@@ -582,6 +594,7 @@ def _screwing(
     targets: FloatArray,
     starts: FloatArray,
     query: FloatArray,
+    derivatives: bool,
 ) -> BatchResult:
     from dmpbank.planning._plan import Batch, BatchResult
 
@@ -593,7 +606,12 @@ def _screwing(
         odmp: RhythmicQuaternionDMP = idx.dmp("orientation", int(record))
         grid = odmp.t_
         n = len(sel)
-        position = np.broadcast_to(targets[sel][:, None, :], (n, len(grid), 3)).copy()
+        # The tool is held at the screw: one position per target, repeated in time.
+        position = np.broadcast_to(targets[sel][:, None, :], (n, len(grid), 3))
+        velocity = acceleration = None
+        if derivatives:
+            position = position.copy()
+            velocity, acceleration = np.zeros_like(position), np.zeros_like(position)
         quat, rpy = _orientation(planner, idx, int(record), grid, n)
         groups.append(
             Batch(
@@ -603,8 +621,8 @@ def _screwing(
                 distance[sel],
                 grid - grid[0],
                 position,
-                np.zeros_like(position),
-                np.zeros_like(position),
+                velocity,
+                acceleration,
                 quat,
                 rpy,
             )
@@ -629,5 +647,5 @@ def improved_batch(
     if family == "discrete":
         return _discrete(planner, idx, targets, starts, query, derivatives)
     if family == "hammering":
-        return _hammering(planner, idx, targets, starts, query)
-    return _screwing(planner, idx, targets, starts, query)
+        return _hammering(planner, idx, targets, starts, query, derivatives)
+    return _screwing(planner, idx, targets, starts, query, derivatives)
