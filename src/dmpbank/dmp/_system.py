@@ -87,13 +87,12 @@ def foh_step(alpha_z: float, beta_z: float, h: float) -> tuple[FloatArray, Float
     g0, g1 : ndarray, shape (2,)
         Input gains of the forcing at the start and at the end of the step.
     """
-    a = _system_matrix(alpha_z, beta_z)
     phi = free_response(alpha_z, beta_z, np.array([0.0, h]))[1]
-    b = np.array([0.0, 1.0])
-    eye = np.eye(2)
-    j0 = np.linalg.solve(a, (phi - eye) @ b)
-    inner = np.linalg.solve(a, h * phi - np.linalg.solve(a, phi - eye))
-    j1 = h * j0 - inner @ b
+    # A^-1 in closed form: A = [[0, 1], [-alpha_z beta_z, -alpha_z]], det A = alpha_z beta_z
+    a_inv = np.array([[-1.0 / beta_z, -1.0 / (alpha_z * beta_z)], [1.0, 0.0]])
+    step = a_inv @ (phi - np.eye(2))  # A^-1 (Phi - I)
+    j0 = step[:, 1]  # times b = (0, 1)
+    j1 = h * j0 - (a_inv @ (h * phi - step))[:, 1]
     g1 = j1 / h
     g0 = j0 - g1
     for arr in (phi, g0, g1):  # cached: shared by every grid with this step
@@ -470,11 +469,11 @@ class GridPlan:
         self.substeps = substeps
         self.fine = refine(s, substeps)
         self.features = basis.features(self.fine)
-        powers = free_response(alpha_z, beta_z, self.fine)
+        # at the output samples only (the refined grid holds them exactly, every substeps-th)
+        self.free = free_response(alpha_z, beta_z, s)
         phi, g0, g1 = foh_step(alpha_z, beta_z, float(self.fine[1] - self.fine[0]))
-        self.free = np.ascontiguousarray(powers[::substeps])
         self.num, self.den = _hold_filters(phi, g0, g1)
-        self.start_gain = np.ascontiguousarray((powers @ g1)[::substeps])  # (n_steps, 2)
+        self.start_gain = self.free @ g1  # (n_steps, 2)
         for arr in (self.s, self.fine, self.features, self.free, self.start_gain):
             arr.flags.writeable = False
 
