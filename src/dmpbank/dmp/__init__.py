@@ -24,7 +24,7 @@ PAPER_PRESET           the paper's meta-parameters (``preset="paper"``)
 """
 
 from dmpbank.dmp._base import _VALIDATED
-from dmpbank.dmp._basis import IllConditionedWarning, _fourier_features
+from dmpbank.dmp._basis import IllConditionedWarning, _centres_time, _fourier_features
 from dmpbank.dmp._discrete import DegenerateDemoWarning, DiscreteDMP
 from dmpbank.dmp._params import PAPER_PRESET
 from dmpbank.dmp._quaternion import QuaternionDMP, RhythmicQuaternionDMP, limit_cycles
@@ -36,15 +36,15 @@ def clear_caches() -> None:
     """Forget the computations shared by all DMP objects of the process.
 
     Discrete DMPs share what their responses on a time grid do not owe to the weights
-    (``_system.grid_plan``), rhythmic DMPs the Fourier series of their kernels
-    (``VonMisesBasis.fourier``); the first-order-hold matrices of each grid step
+    (``_system.grid_plan``) and their kernel centres, rhythmic DMPs the Fourier series of
+    their kernels (``VonMisesBasis.fourier``); the first-order-hold matrices of each grid step
     (``_system.foh_step``), the spring's frequency response (``_system._frequency_response``)
-    and the validation of each meta-parameter set are kept too. Each DMP
-    object also keeps its own responses per grid. Clear before timing a cold start; results do
-    not depend on it.
+    and the validation of each meta-parameter set are kept too. Each DMP object also keeps its
+    own responses per grid. Clear before timing a cold start; results do not depend on it.
     """
     grid_plan.cache_clear()
     _fourier_features.cache_clear()
+    _centres_time.cache_clear()
     foh_step.cache_clear()
     _frequency_response.cache_clear()
     _VALIDATED.clear()

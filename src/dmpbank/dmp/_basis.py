@@ -58,6 +58,22 @@ def _softmax_rows(log_psi: FloatArray) -> FloatArray:
     return out
 
 
+def _softmax_rows_inplace(log_psi: FloatArray) -> None:
+    """:func:`_softmax_rows` in place (the same numbers)."""
+    np.subtract(log_psi, log_psi.max(axis=1, keepdims=True), out=log_psi)
+    np.maximum(log_psi, _LOG_FLOOR, out=log_psi)
+    np.exp(log_psi, out=log_psi)
+    np.divide(log_psi, log_psi.sum(axis=1, keepdims=True), out=log_psi)
+
+
+@lru_cache(maxsize=64)
+def _centres_time(basis: GaussianBasis) -> FloatArray:
+    """:meth:`GaussianBasis.centres_time`, computed once per kernel set (read-only)."""
+    out = basis.centres_time()
+    out.flags.writeable = False
+    return out
+
+
 @dataclass(frozen=True)
 class GaussianBasis:
     """Gaussian kernels over the exponential phase of a discrete DMP.
@@ -99,7 +115,7 @@ class GaussianBasis:
     def log_activations(self, s: FloatArray) -> FloatArray:
         """Log of the unnormalised activations ``psi_i(s)``, shape (n_steps, n_basis)."""
         s = np.asarray(s, dtype=float)
-        c = self.centres_time()
+        c = _centres_time(self)
         if self.width_domain == "time":
             d = s[:, None] - c[None, :]
         else:
@@ -113,8 +129,24 @@ class GaussianBasis:
         return out
 
     def features(self, s: FloatArray) -> FloatArray:
-        """Regression features ``psi_i / sum(psi) * x``, shape (n_steps, n_basis)."""
-        return _softmax_rows(self.log_activations(s)) * self.phase(s)[:, None]
+        """Regression features ``psi_i / sum(psi) * x``, shape (n_steps, n_basis).
+
+        The same numbers as ``softmax(log_activations(s)) * phase(s)``, computed in one
+        buffer (no temporaries the size of the table).
+        """
+        s = np.asarray(s, dtype=float)
+        c = _centres_time(self)
+        if self.width_domain == "time":
+            out = np.subtract.outer(s, c)
+        else:
+            out = np.subtract.outer(self.phase(s), self.phase(c))
+        np.divide(out, self.sigma, out=out)
+        np.square(out, out=out)
+        np.multiply(out, -0.5, out=out)  # the log-activations
+        _softmax_rows_inplace(out)
+        np.multiply(out, self.phase(s)[:, None], out=out)
+        result: FloatArray = out
+        return result
 
 
 @dataclass(frozen=True)

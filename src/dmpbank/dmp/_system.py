@@ -179,10 +179,15 @@ def _hold_filters(
     phi: FloatArray, g0: FloatArray, g1: FloatArray
 ) -> tuple[list[FloatArray], FloatArray]:
     """Numerators (one per state component) and denominator of the hold's IIR filters."""
-    den = np.array([1.0, -np.trace(phi), np.linalg.det(phi)])
+    (p00, p01), (p10, p11) = phi.tolist()
+    den = np.array([1.0, -(p00 + p11), p00 * p11 - p01 * p10])  # det(zI - phi)
     # adj(zI - phi) = I z + [[-p11, p01], [p10, -p00]]
-    adj_1 = np.array([[-phi[1, 1], phi[0, 1]], [phi[1, 0], -phi[0, 0]]])
-    nums = [np.array([g1[i], g0[i] + adj_1[i] @ g1, adj_1[i] @ g0]) for i in range(2)]
+    adj_1 = ((-p11, p01), (p10, -p00))
+    (a0, a1), (b0, b1) = g0.tolist(), g1.tolist()
+    nums = [
+        np.array([b, a + row[0] * b0 + row[1] * b1, row[0] * a0 + row[1] * a1])
+        for a, b, row in ((a0, b0, adj_1[0]), (a1, b1, adj_1[1]))
+    ]
     return nums, den
 
 

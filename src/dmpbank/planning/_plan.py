@@ -422,7 +422,10 @@ class _OrientationCycles:
             if record not in todo:
                 todo.append(record)
             dmps = [self.idx.dmp("rpy-paper", r) for r in todo]
-            rpy = np.concatenate([d.rollout(d.t_) for d in dmps])
+            # each record's rollout on its limit cycle: the anchor plus the cycle's rows
+            rpy = np.concatenate(
+                [d.anchor_ + d.response(steady=True).position_rows[:, 2:] for d in dmps]
+            )
             quat = qmul(self.planner.frame.rotation_quat_wxyz(), rpy_to_quat(rpy))
             quat.flags.writeable = False
             ends = np.cumsum([len(d.t_) for d in dmps])
