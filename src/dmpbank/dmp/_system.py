@@ -127,6 +127,21 @@ def free_response(alpha_z: float, beta_z: float, s: FloatArray) -> FloatArray:
     return np.ascontiguousarray(m.real)
 
 
+def free_response_position(alpha_z: float, beta_z: float, s: FloatArray) -> FloatArray:
+    """The first row of :func:`free_response` (how the position responds to a unit initial
+    position and velocity), shape (n_steps, 2): the same numbers, without the velocity row."""
+    tt = (s - s[0])[:, None]
+    disc = alpha_z**2 - 4.0 * alpha_z * beta_z
+    if abs(disc) <= 1e-12 * alpha_z**2:
+        lam = -alpha_z / 2.0
+        a_row = np.array([0.0, 1.0])  # the first row of A
+        out: FloatArray = np.exp(lam * tt) * (
+            np.array([1.0, 0.0]) + (a_row - lam * np.array([1.0, 0.0])) * tt
+        )
+        return out
+    return np.ascontiguousarray(free_response(alpha_z, beta_z, s)[:, 0, :])
+
+
 def simulate(
     alpha_z: float,
     beta_z: float,
@@ -640,6 +655,9 @@ class PeriodicResponse:
 
     def state_at(self, phase: float) -> FloatArray:
         """The limit cycle's ``(e, v)`` at one phase, shape (2, n_cols), from every term."""
+        if phase == 0.0:  # every exp(i k phase) is 1: the real parts' sums
+            k = np.arange(len(self.series))
+            return np.stack([self._e_hat.real.sum(axis=0), -(k @ self._e_hat.imag)])
         rot = np.exp(1j * np.arange(len(self.series)) * phase)
         return np.stack([(rot @ self._e_hat).real, (rot @ self._v_hat).real])
 
@@ -649,10 +667,17 @@ class PeriodicResponse:
         return self.state_at(float(self.s[0]))
 
     @cached_property
+    def _free_e(self) -> FloatArray:
+        """``free[:, 0, :]`` (the position row of the free response), shape (n_steps, 2)."""
+        if "free" in self.__dict__:
+            return np.asarray(self.free[:, 0, :])
+        return free_response_position(self.alpha_z, self.beta_z, self.s)
+
+    @cached_property
     def _forced_e(self) -> FloatArray:
         e = self._sum(self._e_hat)
         if not self.steady:
-            e = e - self.free[:, 0, :] @ self._start_state
+            e = e - self._free_e @ self._start_state
         return e
 
     @cached_property
@@ -679,7 +704,7 @@ class PeriodicResponse:
         rows = np.zeros((len(self.s), 2 + e.shape[1]))
         rows[:, 0] = 1.0
         if not self.steady:
-            rows[:, 1] = self.free[:, 0, 0]
+            rows[:, 1] = self._free_e[:, 0]
         rows[:, 2:] = e
         return rows
 
