@@ -3,7 +3,8 @@ movement_primitives' rk4-cython rollouts of the same trajectories, in the same r
 
 dmpbank: ``dmpbank.evaluation.evaluate(Planner(ds), methods=("paper",), progress=False)`` on the
 bundled dataset (13 sub-tasks x 990 grid targets = 12,870 rollouts, each judged by the paper's
-criteria), in three states, each the median of 3 runs:
+criteria), in three states, each the median of 7 runs (the machine is shared: a median of
+several short runs is steadier than one; the minimum is reported too):
 
 * cold: ``dmpbank.dmp.clear_caches()`` and a fresh ``Planner`` (KD-trees are built by
   ``evaluate`` before its clock starts; DMP objects are built from the file lazily, inside it);
@@ -157,6 +158,7 @@ def bench_dmpbank(ds: Any, n_fresh: int, n_batch: int) -> dict[str, Any]:
             "evaluate_seconds": fresh_eval,
             "wall_seconds": fresh_wall,
             "median_evaluate_s": table_s,
+            "min_evaluate_s": min(fresh_eval),
             "median_wall_s": statistics.median(fresh_wall),
             "s_per_rollout": table_s / n_rollouts,
             "note": (
@@ -170,6 +172,7 @@ def bench_dmpbank(ds: Any, n_fresh: int, n_batch: int) -> dict[str, Any]:
             "runs": n_fresh,
             "evaluate_seconds": built_eval,
             "median_evaluate_s": built_s,
+            "min_evaluate_s": min(built_eval),
             "s_per_rollout": built_s / n_rollouts,
             "n_dmp_objects_built_before_the_clock": n_objects,
             "note": (
@@ -454,7 +457,7 @@ def main(argv: list[str] | None = None) -> int:
     ds = load_dataset(path)
     load_s = time.perf_counter() - t0
 
-    dmpbank_res = bench_dmpbank(ds, n_fresh=3, n_batch=n_batch)
+    dmpbank_res = bench_dmpbank(ds, n_fresh=3 if args.quick else 7, n_batch=n_batch)
     planner = dmpbank_res.pop("_planner")
     mp_res = bench_movement_primitives(planner, per_subtask, args.seed)
 
@@ -510,7 +513,8 @@ def main(argv: list[str] | None = None) -> int:
             "seed": args.seed,
             "quick": bool(args.quick),
             "timing": (
-                "time.perf_counter; dmpbank: median of 3 fresh-planner Table I runs, 3 warm ones; "
+                "time.perf_counter; dmpbank: median of 7 cold and 7 DMPs-built Table I runs (3 with "
+                "--quick), 3 warm ones; "
                 "planning alone and per sub-task: median of repeats, warm; movement_primitives: "
                 "one Python loop per record over its timed targets (configure + open_loop), "
                 "after one warm-up rollout per record, fit not timed"

@@ -179,15 +179,12 @@ def rpy_to_quat(rpy: Any) -> FloatArray:
     c, s = np.cos(half), np.sin(half)
     cr, cp, cy = c[..., 0], c[..., 1], c[..., 2]
     sr, sp, sy = s[..., 0], s[..., 1], s[..., 2]
-    out: FloatArray = np.stack(
-        [
-            cr * cp * cy + sr * sp * sy,
-            sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-        ],
-        axis=-1,
-    )
+    crcp, srsp, srcp, crsp = cr * cp, sr * sp, sr * cp, cr * sp  # each used twice
+    out = np.empty((*half.shape[:-1], 4))
+    out[..., 0] = crcp * cy + srsp * sy
+    out[..., 1] = srcp * cy - crsp * sy
+    out[..., 2] = crsp * cy + srcp * sy
+    out[..., 3] = crcp * sy - srsp * cy
     return out
 
 

@@ -26,7 +26,7 @@ from dmpbank.dmp._system import assemble, fold_transform
 from dmpbank.errors import InputError
 from dmpbank.evaluation_grid import P0, inside_workspace
 from dmpbank.planning._frame import FrameMap, default_frame_map
-from dmpbank.rotations import qmul, quat_to_rpy, rpy_to_quat
+from dmpbank.rotations import qmul_matrix, quat_to_rpy, rpy_to_quat
 from dmpbank.tasks import check_ids
 
 __all__ = ["METHODS", "Batch", "BatchResult", "Plan", "Planner", "attach_joints", "plan"]
@@ -426,7 +426,9 @@ class _OrientationCycles:
             rpy = np.concatenate(
                 [d.anchor_ + d.response(steady=True).position_rows[:, 2:] for d in dmps]
             )
-            quat = qmul(self.planner.frame.rotation_quat_wxyz(), rpy_to_quat(rpy))
+            # the frame's rotation, left-multiplied: one small matrix product for all samples
+            frame = qmul_matrix(self.planner.frame.rotation_quat_wxyz())
+            quat = rpy_to_quat(rpy) @ frame.T
             quat.flags.writeable = False
             ends = np.cumsum([len(d.t_) for d in dmps])
             for r, part in zip(todo, np.split(quat, ends[:-1]), strict=True):
