@@ -513,8 +513,8 @@ def main(argv: list[str] | None = None) -> int:
             "seed": args.seed,
             "quick": bool(args.quick),
             "timing": (
-                "time.perf_counter; dmpbank: median of 7 cold and 7 DMPs-built Table I runs (3 with "
-                "--quick), 3 warm ones; "
+                "time.perf_counter; dmpbank: median of 7 cold and 7 DMPs-built Table I runs "
+                "(3 with --quick), 3 warm ones; "
                 "planning alone and per sub-task: median of repeats, warm; movement_primitives: "
                 "one Python loop per record over its timed targets (configure + open_loop), "
                 "after one warm-up rollout per record, fit not timed"
