@@ -149,7 +149,7 @@ def cycle_rotations_flat(
     """
     lengths = np.array([len(q) for q in quats], dtype=np.intp)
     # Markley's mean of each orientation: the top eigenvector of its scatter matrix
-    units = [qnormalize(q) for q in quats]
+    units = np.split(qnormalize(np.concatenate(quats)), np.cumsum(lengths)[:-1])
     scatter = np.stack([u.T @ u for u in units])
     mean = np.linalg.eigh(scatter)[1][:, :, -1]
     mean *= np.where(mean[:, :1] < 0, -1.0, 1.0)

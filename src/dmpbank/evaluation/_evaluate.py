@@ -183,9 +183,10 @@ def _screwing_turns(idx: Any, groups: Sequence[Any]) -> list[Any]:
     if not quats:
         return []
     ok = turned_enough(quats, np.array(rates), np.array(periods), np.array(demos))
+    bounds = np.searchsorted(np.asarray(owner), np.arange(len(groups) + 1))
     out: list[Any] = []
     for i, g in enumerate(groups):
-        mine = ok[np.asarray(owner) == i]
+        mine = ok[bounds[i] : bounds[i + 1]]
         out.append(bool(mine[0]) if g.quaternion.strides[0] == 0 else mine)
     return out
 
