@@ -14,8 +14,9 @@ several short runs is steadier than one; the minimum is reported too):
   is the like-for-like timing the target is judged on;
 * warm: the last planner again (every record's responses already computed), before and again
   after the movement_primitives phase (the warm ratio uses the mean of the two, which bracket it).
- Planning alone: ``Planner.batch(task,
-subtask, grid, starts, "paper")`` for the 13 sub-tasks on a warm planner (median of repeats);
+
+Planning alone: ``Planner.batch(task, subtask, grid, starts, "paper", derivatives=False)`` (as
+``evaluate`` asks for it) for the 13 sub-tasks on a warm planner (median of repeats);
 per sub-task plan and plan + judge (``evaluate_subtask``) timed just before and after each
 sub-task's movement_primitives loop, for the per-sub-task ratios.
 
@@ -135,7 +136,7 @@ def bench_dmpbank(ds: Any, n_fresh: int, n_batch: int) -> dict[str, Any]:
             family = planner.index(task, sub).cloud.family
             starts = P0 if family == "discrete" else grid
             t0 = time.perf_counter()
-            planner.batch(task, sub, grid, starts, "paper")
+            planner.batch(task, sub, grid, starts, "paper", derivatives=False)
             dt = time.perf_counter() - t0
             plan_only[f"{task}/{sub}"].append(dt)
             total += dt
@@ -190,7 +191,10 @@ def bench_dmpbank(ds: Any, n_fresh: int, n_batch: int) -> dict[str, Any]:
             "same_table_as_fresh": same_table,
         },
         "planning_only": {
-            "call": 'Planner.batch(task, subtask, grid, starts, "paper") per sub-task, warm',
+            "call": (
+                'Planner.batch(task, subtask, grid, starts, "paper", derivatives=False) per '
+                "sub-task, warm (as evaluate asks for it)"
+            ),
             "repeats": n_batch,
             "median_total_s": plan_s,
             "s_per_rollout": plan_s / n_rollouts,
@@ -239,7 +243,7 @@ def time_dmpbank_subtask(
     plan, judged = [], []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        planner.batch(task, sub, grid, starts, "paper")
+        planner.batch(task, sub, grid, starts, "paper", derivatives=False)
         plan.append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         evaluate_subtask(planner, task, sub, "paper", grid)

@@ -59,6 +59,8 @@ def cycle_ptp(signal: FloatArray, rate_hz: float, period_s: float) -> list[Float
     """
     rows = np.atleast_2d(signal)
     n, n_steps = rows.shape
+    if n == 0:
+        return []
     per = cycle_samples(rate_hz, period_s)
     ptp, owner = cycle_ptp_flat(rows.ravel(), np.full(n, n_steps), np.full(n, per))
     return np.split(ptp, np.searchsorted(owner, np.arange(1, n)))

@@ -68,7 +68,7 @@ def test_bad_demos_folders(tmp_path: Path) -> None:
 
 
 def test_bundled_dataset_matches_a_fresh_build_of_its_first_subject(tmp_path: Path) -> None:
-    """The bundled file is what the current code builds (a stale one fails here)."""
+    """The bundled file is what the current code builds (a stale one fails here), to rounding."""
     from dmpbank.dataset import default_dataset_path
     from dmpbank.protocol import synthesize
 
@@ -85,6 +85,11 @@ def test_bundled_dataset_matches_a_fresh_build_of_its_first_subject(tmp_path: Pa
                 theirs = other.dmps[variant][j]
                 assert records[i].keys() == theirs.keys(), (key, variant)
                 for field_name, value in records[i].items():  # weights and fit errors alike
-                    np.testing.assert_array_equal(
-                        value, theirs[field_name], err_msg=f"{key} {variant} {field_name}"
-                    )
+                    what = f"{key} {variant} {field_name}"
+                    if np.asarray(value).dtype.kind == "f":
+                        # to rounding: another CPU's BLAS kernels may order sums differently
+                        np.testing.assert_allclose(
+                            value, theirs[field_name], rtol=1e-9, atol=1e-15, err_msg=what
+                        )
+                    else:
+                        np.testing.assert_array_equal(value, theirs[field_name], err_msg=what)

@@ -40,6 +40,7 @@ __all__ = [
     "foh_step",
     "fold_transform",
     "free_response",
+    "free_response_position",
     "grid_plan",
     "grid_response",
     "harmonics",
@@ -272,6 +273,7 @@ class GridResponse:
         rows[:, 0] = 1.0
         rows[:, 1] = self.free[:, 0, 0]
         rows[:, 2:] = self.forced[:, 0, :]
+        rows.flags.writeable = False  # shared by every rollout on this grid
         return rows
 
     def every(self, step: int, first: int = 0) -> GridResponse:
@@ -706,6 +708,7 @@ class PeriodicResponse:
         if not self.steady:
             rows[:, 1] = self._free_e[:, 0]
         rows[:, 2:] = e
+        rows.flags.writeable = False  # shared by every rollout on this grid
         return rows
 
 

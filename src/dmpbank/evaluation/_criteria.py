@@ -124,6 +124,8 @@ def cycle_rotations(quat: FloatArray, rate_hz: float, period_s: float) -> list[F
     list of ndarray, each of shape (n_cycles,)
     """
     n = len(quat)
+    if n == 0:
+        return []
     ptp, owner = cycle_rotations_flat(
         list(quat), np.full(n, float(rate_hz)), np.full(n, float(period_s))
     )
@@ -147,6 +149,8 @@ def cycle_rotations_flat(
     owner : ndarray of int, shape (n_cycles_total,)
         The orientation each cycle belongs to (non-decreasing).
     """
+    if len(quats) == 0:
+        return np.empty(0), np.empty(0, dtype=np.intp)
     lengths = np.array([len(q) for q in quats], dtype=np.intp)
     # Markley's mean of each orientation: the top eigenvector of its scatter matrix
     units = np.split(qnormalize(np.concatenate(quats)), np.cumsum(lengths)[:-1])
@@ -184,7 +188,8 @@ def turned_enough(
     """
     rotation, owner = cycle_rotations_flat(quats, rate_hz, period_s)
     n = len(quats)
-    short = rotation < ROTATION_FRACTION * np.asarray(demonstrated_rad, dtype=float)[owner]
+    # not (>=): a NaN rotation or demonstration does not count as turned
+    short = ~(rotation >= ROTATION_FRACTION * np.asarray(demonstrated_rad, dtype=float)[owner])
     has_cycle = np.bincount(owner, minlength=n) > 0
     return np.asarray(has_cycle & (np.bincount(owner[short], minlength=n) == 0), dtype=bool)
 

@@ -277,7 +277,7 @@ def evaluate_robot(
     for task, sub in pairs:
         family = planner.index(task, sub).cloud.family
         starts = P0 if family == "discrete" else grid
-        batch = planner.batch(task, sub, grid, starts, method)
+        batch = planner.batch(task, sub, grid, starts, method, derivatives=False)
         plans = []
         for g in batch.groups:
             for i in range(len(g.indices)):

@@ -13,9 +13,9 @@ Discrete sub-tasks
     that robot axis alone is scaled by the largest gain ``alpha_d`` in [0, 1] that keeps every
     sample inside (a closed form: the constraints are linear in ``alpha_d``). This is the
     nearest plan inside the box within the family that scales each axis's forcing, it always
-    exists (``alpha = 0``), costs one extra rollout, and is vectorised over all targets; a
-    general quadratic program over all weights would flatten less but needs one solve per
-    target.
+    exists (``alpha = 0``), is computed only for the plans that leave the box, and is
+    vectorised over all targets; a general quadratic program over all weights would flatten
+    less but needs one solve per target. A blend of unchanged plans has deviation 0.
 Hammering
     Among the ``k`` nearest records, each turned about the vertical to a few headings (as
     demonstrated first: a person hammers the same way facing another side), the first whose

@@ -255,6 +255,13 @@ class Planner:
         Returns
         -------
         BatchResult
+            No groups for no targets.
+
+        Raises
+        ------
+        InputError
+            For an unknown method, targets that are not (n, 3), starts that do not broadcast
+            to them, or a non-finite target or start (naming its row).
         """
         check_ids(task, subtask)
         if method not in METHODS:
@@ -276,6 +283,8 @@ class Planner:
             if bad.any():
                 i = int(np.argmax(bad))
                 raise InputError(f"{name}[{i}] must be finite, got {arr[i].tolist()}")
+        if len(targets_r) == 0:
+            return BatchResult([], {})
         idx = self.index(task, subtask)
         if idx.cloud.family == "discrete":
             query = np.concatenate([starts_r, targets_r], axis=1)
