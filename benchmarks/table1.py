@@ -3,8 +3,11 @@ movement_primitives' rk4-cython rollouts of the same trajectories, in the same r
 
 dmpbank: ``dmpbank.evaluation.evaluate(Planner(ds), methods=("paper",), progress=False)`` on the
 bundled dataset (13 sub-tasks x 990 grid targets = 12,870 rollouts, each judged by the paper's
-criteria), in three states, each the median of 7 runs (the machine is shared: a median of
-several short runs is steadier than one; the minimum is reported too):
+criteria), in three states (the machine is shared: a median of several short runs is steadier
+than one; the minimum is reported too). The cold and DMPs-built states are timed 7 times before
+the movement_primitives phase and once more after each of its 13 sub-task loops, so that both
+sides are timed over the same stretch of time; the ratios use the median of all 20 runs
+(16 with ``--quick``):
 
 * cold: ``dmpbank.dmp.clear_caches()`` and a fresh ``Planner`` (KD-trees are built by
   ``evaluate`` before its clock starts; DMP objects are built from the file lazily, inside it);
@@ -78,6 +81,23 @@ BENCH_HINT = 'install the benchmark extra: pip install -e ".[bench]"'
 
 
 # --------------------------------------------------------------------------- dmpbank
+
+
+def cold_and_built(ds: Any) -> tuple[float, float]:
+    """One cold and one DMPs-built Table I of the paper method (see the module docstring)."""
+    from dmpbank.dmp import clear_caches
+    from dmpbank.evaluation import evaluate
+    from dmpbank.planning import Planner
+
+    clear_caches()
+    planner = Planner(ds)
+    gc.collect()
+    cold = evaluate(planner, methods=("paper",), progress=False).seconds["paper"]
+    clear_caches()
+    built = Planner(ds)
+    build_paper_dmps(built)
+    gc.collect()
+    return cold, evaluate(built, methods=("paper",), progress=False).seconds["paper"]
 
 
 def bench_dmpbank(ds: Any, n_fresh: int, n_batch: int) -> dict[str, Any]:
@@ -284,6 +304,7 @@ def bench_movement_primitives(planner: Any, per_subtask: int | None, seed: int) 
     grid = grid_targets()
     rng = np.random.default_rng(seed)
     out: dict[str, Any] = {}
+    interleaved: dict[str, list[float]] = {"cold": [], "built": []}
     total_est_s = 0.0
     n_timed = 0
     for task, subs in SUBTASKS.items():
@@ -371,6 +392,9 @@ def bench_movement_primitives(planner: Any, per_subtask: int | None, seed: int) 
                         rms = np.sqrt(np.mean(np.sum((yy - mine) ** 2, -1)))
                         rms_vs_dmpbank.append(float(1e3 * rms))
             after = time_dmpbank_subtask(planner, task, sub, grid, starts, 7)
+            cold, built = cold_and_built(planner.dataset)  # in the same stretch of time as MP
+            interleaved["cold"].append(cold)
+            interleaved["built"].append(built)
             per = loop_s / n_here
             total_est_s += per * len(grid)
             n_timed += n_here
@@ -433,6 +457,7 @@ def bench_movement_primitives(planner: Any, per_subtask: int | None, seed: int) 
         "estimated_table1_s": total_est_s,
         "s_per_rollout": total_est_s / n_total,
         "per_subtask": out,
+        "_interleaved": interleaved,
     }
 
 
@@ -481,7 +506,24 @@ def main(argv: list[str] | None = None) -> int:
     }
 
     mp_per = mp_res["s_per_rollout"] if mp_res.get("available") else None
-    ours = dmpbank_res["table1_fresh_planner"]["s_per_rollout"]
+    # Cold and DMPs-built: every run, the block before the MP phase and one run after each of
+    # its sub-task loops (so that both sides are timed over the same stretch of time).
+    interleaved = mp_res.pop("_interleaved", {"cold": [], "built": []})
+    all_cold = dmpbank_res["table1_fresh_planner"]["evaluate_seconds"] + interleaved["cold"]
+    all_built = dmpbank_res["table1_dmps_built"]["evaluate_seconds"] + interleaved["built"]
+    dmpbank_res["table1_all_runs"] = {
+        "cold_seconds": all_cold,
+        "built_seconds": all_built,
+        "median_cold_s": statistics.median(all_cold),
+        "median_built_s": statistics.median(all_built),
+        "min_cold_s": min(all_cold),
+        "min_built_s": min(all_built),
+        "note": (
+            "the runs before the movement_primitives phase and one cold and one DMPs-built run "
+            "after each of its 13 sub-task loops; the target is judged on these medians"
+        ),
+    }
+    ours = statistics.median(all_cold) / dmpbank_res["n_rollouts"]
     # Warm: the mean of the medians before and after the MP phase (it brackets MP's timing).
     n_rollouts = dmpbank_res["n_rollouts"]
     ours_warm = (
@@ -500,7 +542,7 @@ def main(argv: list[str] | None = None) -> int:
                 "vs_plan_only": ratio(entry["s_per_rollout"], mine["plan_ms"] / 1e3 / n),
             }
     speedup = ratio(mp_per, ours)
-    ours_built = dmpbank_res["table1_dmps_built"]["s_per_rollout"]
+    ours_built = statistics.median(all_built) / dmpbank_res["n_rollouts"]
     speedup_built = ratio(mp_per, ours_built)
     discrete = [k for k, v in mp_res.get("per_subtask", {}).items() if v["family"] == "discrete"]
     report = {
@@ -560,7 +602,8 @@ def main(argv: list[str] | None = None) -> int:
             "per_rollout_speedup_min": TARGET_SPEEDUP,
             "judged_on": (
                 "dmps_built: the like-for-like timing (object construction outside both clocks, "
-                "every integration and dmpbank's judging inside); cold reported beside it"
+                "every integration and dmpbank's judging inside), median of all runs "
+                "(dmpbank.table1_all_runs); cold reported beside it"
             ),
             "per_rollout_speedup_dmps_built": speedup_built,
             "met": bool(speedup_built is not None and speedup_built >= TARGET_SPEEDUP),
