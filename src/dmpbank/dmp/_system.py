@@ -535,9 +535,10 @@ def terms_needed(coef: NDArray[np.complex128]) -> int:
     coef : ndarray of complex, shape (n_harmonics, n_cols)
     """
     mag = np.abs(coef).max(axis=1)
-    tail = np.cumsum(mag[::-1])[::-1]  # tail[k] = sum of the magnitudes from harmonic k on
-    small = np.flatnonzero(tail <= SERIES_TOL * tail[0])
-    return int(small[0]) if small.size else len(mag)
+    # rising[i] = sum of the magnitudes of the last i + 1 harmonics (non-decreasing): the terms
+    # from harmonic k on are within the tolerance for every k >= len - (their count)
+    rising = np.cumsum(mag[::-1])
+    return len(mag) - int(np.searchsorted(rising, SERIES_TOL * rising[-1], side="right"))
 
 
 def harmonics(s: FloatArray, n_harmonics: int) -> NDArray[np.complex128]:

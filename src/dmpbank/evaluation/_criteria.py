@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from dmpbank._cycles import cycle_ptp_flat, cycle_samples, strike_mask
 from dmpbank.evaluation_grid import held_samples, inside_workspace
-from dmpbank.rotations import qconj, qlog, qmul_matrix, qnormalize
+from dmpbank.rotations import qconj, qmul_matrix, qnormalize
 
 __all__ = [
     "GOAL_TOLERANCE_M",
@@ -162,9 +162,21 @@ def cycle_rotations_flat(
     rel = np.concatenate(
         [np.asarray(q, dtype=float) @ m.T for q, m in zip(quats, left, strict=True)]
     )
-    twist = qlog(rel)[:, 0]  # about the body x axis
+    twist = _rotation_vector_x(rel)  # about the body x axis
     per = [cycle_samples(r, p) for r, p in zip(rate_hz, period_s, strict=True)]
     return cycle_ptp_flat(twist, lengths, np.array(per, dtype=np.intp))
+
+
+def _rotation_vector_x(q: FloatArray) -> FloatArray:
+    """``qlog(q)[:, 0]`` (the same numbers) without the other two components, shape (n,)."""
+    w = q[:, 0]
+    flip = w < 0  # the shorter rotation
+    sin_half = np.linalg.norm(q[:, 1:], axis=1)
+    angle = 2.0 * np.arctan2(sin_half, np.clip(np.where(flip, -w, w), -1.0, 1.0))
+    small = sin_half < 1e-12
+    factor = np.where(small, 2.0, angle / np.where(small, 1.0, sin_half))
+    out: FloatArray = np.where(flip, -q[:, 1], q[:, 1]) * factor
+    return out
 
 
 def turned_enough(
