@@ -164,3 +164,33 @@ def test_dmpbank_discrete_batch_is_the_plain_blend(sub: str, bundled_planner: Pl
             seen += 1
     assert seen == len(targets)
     assert sum(int(np.sum(g.shape_deviation > 0)) for g in result.groups) > 0  # some flattened
+
+
+def test_paper_hammering_from_the_nail_is_one_shape_moved() -> None:
+    """Each target starting at its nail: a record's plans are one shape moved rigidly."""
+    from dmpbank.evaluation._criteria import strikes_hit, strikes_hit_rigid
+
+    planner = Planner(DATASET)
+    f = planner.frame
+    idx = planner.index("hammering", "hammering")
+    result = planner.batch("hammering", "hammering", TARGETS, TARGETS, "paper", derivatives=False)
+    assert all(g.rigid is not None for g in result.groups)
+    for g in result.groups:
+        pdmp = idx.dmp("position-paper", g.record)
+        anchors = f.to_shoulder(TARGETS[g.indices]) + pdmp.anchor_ - idx.cloud.keys()[g.record]
+        want = pdmp.rollout(
+            pdmp.t_,
+            anchor=anchors,
+            start=f.to_shoulder(TARGETS[g.indices]),
+            transform=(f.rotation, f.translation_m),
+        )
+        np.testing.assert_allclose(g.position, want, rtol=0, atol=1e-12)
+        shape, offsets = g.rigid
+        rate, period = 1.0 / float(g.t[1] - g.t[0]), pdmp.period_s_
+        np.testing.assert_array_equal(
+            strikes_hit_rigid(shape, offsets, TARGETS[g.indices], rate, period),
+            strikes_hit(g.position, TARGETS[g.indices], rate, period),
+        )
+    # another start per target: the general form
+    moved = planner.batch("hammering", "hammering", TARGETS, STARTS, "paper", derivatives=False)
+    assert all(g.rigid is None for g in moved.groups if len(g.indices) > 1)

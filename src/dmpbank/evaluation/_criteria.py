@@ -36,6 +36,7 @@ __all__ = [
     "strike_mask",
     "strike_points",
     "strikes_hit",
+    "strikes_hit_rigid",
     "turned_enough",
 ]
 
@@ -105,6 +106,35 @@ def strikes_hit(
     plan, sample = np.nonzero(mask)  # only the strikes' lowest points are measured
     miss = np.linalg.norm(position[plan, sample] - nails[plan], axis=1) >= GOAL_TOLERANCE_M
     out: BoolArray = mask.any(axis=1) & (np.bincount(plan[miss], minlength=len(position)) == 0)
+    return out
+
+
+def strikes_hit_rigid(
+    shape: FloatArray, offsets: FloatArray, nails: FloatArray, rate_hz: float, period_s: float
+) -> BoolArray:
+    """:func:`strikes_hit` of plans that are one shape moved rigidly, ``shape + offsets[j]``.
+
+    A translation moves the strikes with the plan (the strike test compares heights with
+    each other and with the plan's own height range), so they are found once, on the shape;
+    each plan's strike points are then measured against its nail.
+
+    Parameters
+    ----------
+    shape : ndarray, shape (n_steps, 3)
+    offsets, nails : ndarray, shape (m, 3)
+    rate_hz, period_s : float
+
+    Returns
+    -------
+    strikes_ok : ndarray of bool, shape (m,)
+    """
+    mask = strike_mask(shape[None], rate_hz, period_s)[0]
+    points = shape[mask]  # (n_strikes, 3)
+    if len(points) == 0:
+        return np.zeros(len(offsets), dtype=bool)
+    at = points[None, :, :] + offsets[:, None, :]  # as the positions are formed
+    miss = np.linalg.norm(at - nails[:, None, :], axis=2) >= GOAL_TOLERANCE_M
+    out: BoolArray = ~miss.any(axis=1)
     return out
 
 

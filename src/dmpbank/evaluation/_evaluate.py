@@ -16,6 +16,7 @@ from dmpbank.evaluation._criteria import (
     goal_reached,
     screw_distance,
     strikes_hit,
+    strikes_hit_rigid,
     turned_enough,
 )
 from dmpbank.evaluation_grid import P0, extremes, grid_targets, inside_box
@@ -113,13 +114,21 @@ def evaluate_subtask(
     for i_group, g in enumerate(batch.groups):
         sel = g.indices
         emitted[sel] = True
-        lo[sel], hi[sel] = extremes(g.position)
+        rigid = g.rigid
+        if rigid is not None:  # one shape moved rigidly: its extremes move with it
+            shape, offsets = rigid
+            lo[sel], hi[sel] = shape.min(axis=0) + offsets, shape.max(axis=0) + offsets
+        else:
+            lo[sel], hi[sel] = extremes(g.position)
         if family == "discrete":
             end[sel] = g.position[:, -1]
         elif family == "hammering":
             period = idx.dmp(g.variant, g.record).period_s_
             rate = 1.0 / float(g.t[1] - g.t[0])
-            second[sel] = strikes_hit(g.position, targets[sel], rate, period)
+            if rigid is not None:
+                second[sel] = strikes_hit_rigid(shape, offsets, targets[sel], rate, period)
+            else:
+                second[sel] = strikes_hit(g.position, targets[sel], rate, period)
         else:
             far[sel] = screw_distance(g.position, targets[sel])
             second[sel] = turned[i_group]

@@ -347,9 +347,12 @@ class Planner:
         elif family == "hammering":
             pdmps: list[RhythmicDMP] = [idx.dmp("position-paper", int(r)) for r in records]
             # the anchor lies above the nail as in the record, so the strikes reach it
-            offset = np.stack([d.anchor_ for d in pdmps]) - idx.cloud.keys()[records]
-            anchors = f.to_shoulder(targets) + offset[which]
-            coef = rhythmic_coefficients(anchors, f.to_shoulder(starts))
+            offset = (np.stack([d.anchor_ for d in pdmps]) - idx.cloud.keys()[records])[which]
+            nails = f.to_shoulder(targets)
+            coef = rhythmic_coefficients(nails + offset, None)
+            # the initial error start - anchor as (start - nail) - offset: the same for every
+            # target of a record when each starts at its nail (then its plans are one shape)
+            coef[:, 1] = (f.to_shoulder(starts) - nails) - offset
         else:
             return None
         return fold_transform(coef, (f.rotation, f.translation_m))
@@ -383,7 +386,26 @@ class Planner:
             pdmp: RhythmicDMP = idx.dmp(variant, record)
             grid = pdmp.t_
             resp = pdmp.response(steady=False)
-            out = assemble(resp, coef[sel], pdmp.alpha_z, pdmp.beta_z, pdmp.tau_, derivatives)
+            mine = coef[sel]
+            if not derivatives and np.array_equal(
+                mine[:, 1:], np.broadcast_to(mine[0, 1:], mine[:, 1:].shape)
+            ):
+                # the same start relative to the anchor for every target: one shape, moved
+                # rigidly by each target's anchor (the rows' first column is 1)
+                shape = resp.position_rows[:, 1:] @ mine[0, 1:]
+                return Batch(
+                    sel,
+                    record,
+                    variant,
+                    distance[sel],
+                    grid - grid[0],
+                    None,
+                    None,
+                    None,
+                    orientation=self._orientation_of(cycles, idx, record),
+                    rigid=(shape, mine[:, 0]),
+                )
+            out = assemble(resp, mine, pdmp.alpha_z, pdmp.beta_z, pdmp.tau_, derivatives)
             pos, vel, acc = out if isinstance(out, tuple) else (out, None, None)
         else:
             variant = "rpy-paper"
@@ -393,11 +415,6 @@ class Planner:
             if derivatives:
                 pos = pos.copy()
                 vel, acc = np.zeros_like(pos), np.zeros_like(pos)
-        bank = cycles if cycles is not None else _OrientationCycles(self, idx, [record])
-
-        def orientation() -> FloatArray:
-            return bank(record)
-
         return Batch(
             sel,
             record,
@@ -407,8 +424,18 @@ class Planner:
             pos,
             vel,
             acc,
-            orientation=orientation,
+            orientation=self._orientation_of(cycles, idx, record),
         )
+
+    def _orientation_of(
+        self, cycles: _OrientationCycles | None, idx: _CloudIndex, record: int
+    ) -> Callable[[], FloatArray]:
+        bank = cycles if cycles is not None else _OrientationCycles(self, idx, [record])
+
+        def orientation() -> FloatArray:
+            return bank(record)
+
+        return orientation
 
 
 class _OrientationCycles:
@@ -478,6 +505,11 @@ class Batch:
         Returns the group's one orientation, a quaternion array (n_steps, 4); called only if
         ``quaternion`` or ``rpy`` is read (the paper's hammering criteria read neither, its
         screwing criteria only the quaternion).
+    rigid : (ndarray (n_steps, 3), ndarray (m, 3)) or None
+        Where every plan of the group is one shape moved rigidly, ``position[j] = shape +
+        offsets[j]`` (the paper's hammering from the nail itself: the same start relative to
+        the anchor for every target); the positions are then formed on first access, and
+        judges may use the shape directly.
     """
 
     def __init__(
@@ -487,7 +519,7 @@ class Batch:
         variant: str,
         distance: FloatArray,
         t: FloatArray,
-        position: FloatArray,
+        position: FloatArray | None,
         velocity: FloatArray | None,
         acceleration: FloatArray | None,
         quaternion: FloatArray | None = None,
@@ -496,13 +528,17 @@ class Batch:
         scale: FloatArray | None = None,
         *,
         orientation: Callable[[], FloatArray] | None = None,
+        rigid: tuple[FloatArray, FloatArray] | None = None,
     ) -> None:
+        if position is None and rigid is None:
+            raise ValueError("a Batch needs its positions or their rigid form")
         self.indices = indices
         self.record = record
         self.variant = variant
         self.distance = distance
         self.t = t
-        self.position = position
+        self._position = position
+        self.rigid = rigid
         self.velocity = velocity
         self.acceleration = acceleration
         self._quaternion = quaternion
@@ -516,6 +552,15 @@ class Batch:
             f"Batch(record={self.record}, variant={self.variant!r}, n_plans={len(self.indices)}, "
             f"n_steps={len(self.t)})"
         )
+
+    @property
+    def position(self) -> FloatArray:
+        """Positions, robot frame, shape (m, n_steps, 3) (see the class docstring)."""
+        if self._position is None:
+            assert self.rigid is not None
+            shape, offsets = self.rigid
+            self._position = shape[None, :, :] + offsets[:, None, :]
+        return self._position
 
     @property
     def quaternion(self) -> FloatArray | None:
