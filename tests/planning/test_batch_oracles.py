@@ -194,3 +194,20 @@ def test_paper_hammering_from_the_nail_is_one_shape_moved() -> None:
     # another start per target: the general form
     moved = planner.batch("hammering", "hammering", TARGETS, STARTS, "paper", derivatives=False)
     assert all(g.rigid is None for g in moved.groups if len(g.indices) > 1)
+
+
+@pytest.mark.parametrize("brute_keys,entries", [(2000, 1 << 20), (2000, 7), (0, 1 << 20)])
+def test_nearest_many_is_the_trees_nearest(monkeypatch, brute_keys: int, entries: int) -> None:
+    from dmpbank.planning import _plan
+
+    monkeypatch.setattr(_plan, "BRUTE_FORCE_KEYS", brute_keys)
+    monkeypatch.setattr(_plan, "BRUTE_FORCE_ENTRIES", entries)
+    planner = Planner(DATASET)
+    for task, sub in (("handling-goods", "moving"), ("screwing", "screwing")):
+        idx = planner.index(task, sub)
+        dims = idx.tree.data.shape[1]
+        query = np.random.default_rng(dims).uniform(-1.0, 1.0, (300, dims))
+        distance, index = idx.nearest_many(query)
+        want_distance, want_index = idx.tree.query(query)
+        np.testing.assert_array_equal(index, want_index)
+        np.testing.assert_allclose(distance, want_distance, rtol=1e-15, atol=0)

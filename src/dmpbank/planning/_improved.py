@@ -598,7 +598,7 @@ def _screwing(
 ) -> BatchResult:
     from dmpbank.planning._plan import Batch, BatchResult
 
-    distance, nearest = idx.tree.query(query)
+    distance, nearest = idx.nearest_many(query)
     groups = []
     _prefetch_cycles(planner, idx, [int(r) for r in np.unique(nearest)])
     for record in np.unique(nearest):

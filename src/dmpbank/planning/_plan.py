@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
+from scipy.spatial.distance import cdist
 
 from dmpbank.dataset import PointCloud
 from dmpbank.dmp import DiscreteDMP, RhythmicDMP, RhythmicQuaternionDMP
@@ -89,6 +90,13 @@ def _point(value: Any, name: str) -> FloatArray:
     return arr
 
 
+#: Clouds of at most this many records find a batch's nearest keys by computing every
+#: distance; larger ones ask the KD-tree.
+BRUTE_FORCE_KEYS = 2000
+#: Distances computed at once (queries per block = this / records).
+BRUTE_FORCE_ENTRIES = 1 << 20
+
+
 class _CloudIndex:
     """KD-tree over one point cloud's keys (robot frame) and lazily built DMPs."""
 
@@ -106,6 +114,28 @@ class _CloudIndex:
     def nearest(self, query: FloatArray) -> tuple[int, float]:
         distance, index = self.tree.query(query)
         return int(index), float(distance)
+
+    def nearest_many(self, query: FloatArray) -> tuple[FloatArray, NDArray[np.intp]]:
+        """The nearest key of each query (n, key_dims): distances (n,) and indices (n,).
+
+        The same as ``tree.query(query)``. For a cloud of at most :data:`BRUTE_FORCE_KEYS`
+        records every distance is computed (``scipy.spatial.distance.cdist``, each a sum of
+        squares in coordinate order, as the tree's), in blocks of queries: faster than the
+        tree there. Of equidistant keys the lowest index is taken.
+        """
+        keys = self.tree.data
+        if len(keys) > BRUTE_FORCE_KEYS:
+            distance, index = self.tree.query(query)
+            return np.asarray(distance, dtype=float), np.asarray(index, dtype=np.intp)
+        index = np.empty(len(query), dtype=np.intp)
+        distance = np.empty(len(query))
+        block = max(1, BRUTE_FORCE_ENTRIES // len(keys))
+        for start in range(0, len(query), block):
+            part = slice(start, start + block)
+            d2 = cdist(query[part], keys, "sqeuclidean")
+            index[part] = d2.argmin(axis=1)
+            distance[part] = np.sqrt(d2[np.arange(len(d2)), index[part]])
+        return distance, index
 
     def dmp(self, variant: str, index: int) -> Any:
         key = (variant, index)
@@ -294,7 +324,7 @@ class Planner:
             from dmpbank.planning._improved import improved_batch
 
             return improved_batch(self, idx, targets_r, starts_r, query, derivatives)
-        distance, nearest = idx.tree.query(query)
+        distance, nearest = idx.nearest_many(query)
         records = np.unique(nearest)
         which = np.searchsorted(records, nearest)  # each target's record, as a position
         order = np.argsort(which, kind="stable")  # targets grouped by record, in query order
