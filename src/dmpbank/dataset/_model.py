@@ -9,6 +9,7 @@ learning the same segment, e.g. the paper's preset and dmpbank's default), in re
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -69,6 +70,7 @@ VARIANTS: dict[str, dict[str, str]] = {
 }
 
 
+@lru_cache(maxsize=64)
 def variant_family(task: str, subtask: str) -> str:
     """``"discrete"``, ``"hammering"`` or ``"screwing"``: the key and variants a cloud uses."""
     if subtask_kind(task, subtask) == "discrete":
