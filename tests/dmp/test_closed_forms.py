@@ -89,3 +89,26 @@ def test_limit_cycles_solved_twice_are_two_calls() -> None:
             problem.solve(amplitudes), limit_cycles(dmps, amplitudes=amplitudes), strict=True
         ):
             np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("steady", [True, False])
+def test_prefetched_responses_are_the_responses(steady: bool) -> None:
+    from dmpbank.dmp import RhythmicDMP
+    from dmpbank.dmp._rhythmic import prefetch_responses
+
+    rng = np.random.default_rng(5)
+    t = np.arange(180) / 60
+    dmps, again = [], []
+    for i in range(6):
+        period = float(rng.uniform(0.4, 0.9))
+        y = np.stack([np.sin(2 * np.pi * t / period + k) * (0.02 + 0.01 * k) for k in range(3)], 1)
+        kwargs = {"width_domain": "radians"} if i == 5 else {}  # no short series: left alone
+        fitted = RhythmicDMP(30, **kwargs).fit(t[: 120 + 10 * i], y[: 120 + 10 * i], period)
+        dmps.append(RhythmicDMP.from_arrays(fitted.to_arrays()))  # two copies of one record
+        again.append(RhythmicDMP.from_arrays(fitted.to_arrays()))
+    prefetch_responses(again, steady=steady)
+    for d, e in zip(dmps, again, strict=True):
+        a, b = d.response(steady=steady), e.response(steady=steady)
+        np.testing.assert_array_equal(a.position_rows, b.position_rows)
+        assert not b.position_rows.flags.writeable
+    assert len(again[5]._cache) == 1  # computed by response() itself

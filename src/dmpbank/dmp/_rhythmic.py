@@ -12,8 +12,10 @@ from dmpbank.dmp._base import RHYTHMIC_META, Primitive
 from dmpbank.dmp._basis import VonMisesBasis, check_conditioning
 from dmpbank.dmp._learn import fit_weights
 from dmpbank.dmp._system import (
+    SERIES_TOL,
     PeriodicResponse,
     Response,
+    _frequency_response,
     assemble,
     demo_derivatives,
     faded_periodic_response,
@@ -111,6 +113,55 @@ def estimate_period(t: Any, y: Any, *, min_periods: float = 1.5, n_harmonics: in
         options={"xatol": 1e-7 * coarse},
     )
     return float(res.x)
+
+
+def prefetch_responses(dmps: list[RhythmicDMP], *, steady: bool) -> None:
+    """Compute the closed-form responses of many DMPs on their own grids together.
+
+    The same responses as ``d.response(steady=steady)`` for each ``d`` (the same numbers),
+    but what does not need the grid is done for all DMPs that share a kernel set and gains at
+    once: their forcing's Fourier series (one stacked matrix product), the response's
+    coefficients, how many terms each sum needs and, from rest, the limit cycle's state at the
+    start. Each DMP keeps its response as :meth:`response` would. DMPs whose kernels have no
+    short series, or already hold the response, are left to :meth:`response`.
+    """
+    groups: dict[tuple[Any, float, float], list[RhythmicDMP]] = {}
+    for d in dmps:
+        check_fitted(d)
+        if (d.t_.tobytes(), steady, 0.0) not in d._cache:
+            groups.setdefault((d.basis, d.alpha_z, d.beta_z), []).append(d)
+    for (basis, alpha_z, beta_z), members in groups.items():
+        series = basis.fourier()
+        shapes = {d.weights_.shape for d in members if d.weights_ is not None}
+        if series is None or len(shapes) != 1:
+            continue
+        weights = np.stack([d.weights_ for d in members if d.weights_ is not None])
+        forcing = np.matmul(series[None], weights)  # (n_dmps, n_harmonics, n_dims)
+        gain = _frequency_response(float(alpha_z), float(beta_z), len(series))
+        e_hat = forcing * gain[None, :, None]
+        # terms_needed of each (the tail sums are non-decreasing read from the end)
+        rising = np.cumsum(np.abs(e_hat).max(axis=2)[:, ::-1], axis=1)
+        within = rising <= SERIES_TOL * rising[:, -1:]
+        terms = len(series) - within.sum(axis=1)
+        if not steady:  # the limit cycle's state at phase 0: the real parts' sums
+            e0 = e_hat.real.sum(axis=1)
+            v0 = -np.matmul(np.arange(len(series)), e_hat.imag)
+        for i, d in enumerate(members):
+            grid = d.t_
+            resp = PeriodicResponse(
+                alpha_z,
+                beta_z,
+                (grid - grid[0]) / d.tau_,
+                forcing[i],
+                steady=steady,
+                e_hat=e_hat[i],
+                e_terms=int(terms[i]),
+            )
+            if not steady:
+                resp.__dict__["_start_state"] = np.stack([e0[i], v0[i]])
+            if len(d._cache) > 8:
+                d._cache.clear()
+            d._cache[(grid.tobytes(), steady, 0.0)] = resp
 
 
 def rhythmic_coefficients(

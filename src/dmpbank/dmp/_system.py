@@ -633,22 +633,29 @@ class PeriodicResponse:
         series: NDArray[np.complex128],
         *,
         steady: bool,
+        e_hat: NDArray[np.complex128] | None = None,
+        e_terms: int | None = None,
     ) -> None:
         self.alpha_z, self.beta_z = float(alpha_z), float(beta_z)
         self.s = s
         self.steady = bool(steady)
         self.series = series
-        gain = _frequency_response(self.alpha_z, self.beta_z, len(series))
-        self._e_hat = series * gain[:, None]
+        if e_hat is None:  # else given as computed for many series at once (the same numbers)
+            gain = _frequency_response(self.alpha_z, self.beta_z, len(series))
+            e_hat = series * gain[:, None]
+        self._e_hat = e_hat
+        self._e_terms = e_terms
 
     @cached_property
     def _v_hat(self) -> NDArray[np.complex128]:
         out: NDArray[np.complex128] = self._e_hat * (1j * np.arange(len(self.series)))[:, None]
         return out
 
-    def _sum(self, coef: NDArray[np.complex128]) -> FloatArray:
-        """``Re(sum_k coef[k] exp(i k s_j))`` at every sample, shape (n_steps, n_cols)."""
-        n = terms_needed(coef)
+    def _sum(self, coef: NDArray[np.complex128], n: int | None = None) -> FloatArray:
+        """``Re(sum_k coef[k] exp(i k s_j))`` at every sample, shape (n_steps, n_cols), from
+        the first ``n`` terms (:func:`terms_needed` by default)."""
+        if n is None:
+            n = terms_needed(coef)
         return real_part_of_sum(harmonics(self.s, n), coef[:n])
 
     @cached_property
@@ -678,7 +685,7 @@ class PeriodicResponse:
 
     @cached_property
     def _forced_e(self) -> FloatArray:
-        e = self._sum(self._e_hat)
+        e = self._sum(self._e_hat, self._e_terms)
         if not self.steady:
             e = e - self._free_e @ self._start_state
         return e

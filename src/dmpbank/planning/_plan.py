@@ -22,7 +22,7 @@ from scipy.spatial.distance import cdist
 from dmpbank.dataset import PointCloud
 from dmpbank.dmp import DiscreteDMP, RhythmicDMP, RhythmicQuaternionDMP
 from dmpbank.dmp._discrete import classic_coefficients
-from dmpbank.dmp._rhythmic import rhythmic_coefficients
+from dmpbank.dmp._rhythmic import prefetch_responses, rhythmic_coefficients
 from dmpbank.dmp._system import assemble, fold_transform
 from dmpbank.errors import InputError
 from dmpbank.evaluation_grid import P0, inside_workspace
@@ -376,6 +376,7 @@ class Planner:
                     coef[sel] = d._coefficients(goals[sel], origins[sel])
         elif family == "hammering":
             pdmps: list[RhythmicDMP] = [idx.dmp("position-paper", int(r)) for r in records]
+            prefetch_responses(pdmps, steady=False)  # what each rollout will superpose
             # the anchor lies above the nail as in the record, so the strikes reach it
             offset = (np.stack([d.anchor_ for d in pdmps]) - idx.cloud.keys()[records])[which]
             nails = f.to_shoulder(targets)
@@ -488,6 +489,7 @@ class _OrientationCycles:
             if record not in todo:
                 todo.append(record)
             dmps = [self.idx.dmp("rpy-paper", r) for r in todo]
+            prefetch_responses(dmps, steady=True)
             # each record's rollout on its limit cycle: the anchor plus the cycle's rows
             rpy = np.concatenate(
                 [d.anchor_ + d.response(steady=True).position_rows[:, 2:] for d in dmps]
