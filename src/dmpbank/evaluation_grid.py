@@ -65,10 +65,12 @@ def extremes(position: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArra
     return position.min(axis=-2), position.max(axis=-2)
 
 
-def inside_box(lo: NDArray[np.float64], hi: NDArray[np.float64]) -> NDArray[np.bool_]:
+def inside_box(
+    lo: NDArray[np.float64], hi: NDArray[np.float64], tolerance: float = TOLERANCE_M
+) -> NDArray[np.bool_]:
     """Whether trajectories with these :func:`extremes` (..., 3) stay in the closed box
-    (1e-9 m tolerance); False where an extreme is NaN. Shape (...)."""
-    ok = (lo >= WORKSPACE_MIN - TOLERANCE_M) & (hi <= WORKSPACE_MAX + TOLERANCE_M)
+    (``tolerance`` m, 1e-9 by default); False where an extreme is NaN. Shape (...)."""
+    ok = (lo >= WORKSPACE_MIN - tolerance) & (hi <= WORKSPACE_MAX + tolerance)
     return np.asarray(ok.all(axis=-1), dtype=bool)
 
 

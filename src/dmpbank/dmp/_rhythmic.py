@@ -12,14 +12,15 @@ from dmpbank.dmp._base import RHYTHMIC_META, Primitive
 from dmpbank.dmp._basis import VonMisesBasis, check_conditioning
 from dmpbank.dmp._learn import fit_weights
 from dmpbank.dmp._system import (
-    SERIES_TOL,
     PeriodicResponse,
     Response,
     _frequency_response,
     assemble,
+    cycle_state_at_zero,
     demo_derivatives,
     faded_periodic_response,
     grid_response,
+    terms_needed_each,
 )
 from dmpbank.dmp._validate import (
     as_demos,
@@ -139,13 +140,8 @@ def prefetch_responses(dmps: list[RhythmicDMP], *, steady: bool) -> None:
         forcing = np.matmul(series[None], weights)  # (n_dmps, n_harmonics, n_dims)
         gain = _frequency_response(float(alpha_z), float(beta_z), len(series))
         e_hat = forcing * gain[None, :, None]
-        # terms_needed of each (the tail sums are non-decreasing read from the end)
-        rising = np.cumsum(np.abs(e_hat).max(axis=2)[:, ::-1], axis=1)
-        within = rising <= SERIES_TOL * rising[:, -1:]
-        terms = len(series) - within.sum(axis=1)
-        if not steady:  # the limit cycle's state at phase 0: the real parts' sums
-            e0 = e_hat.real.sum(axis=1)
-            v0 = -np.matmul(np.arange(len(series)), e_hat.imag)
+        terms = terms_needed_each(e_hat)
+        start = None if steady else cycle_state_at_zero(e_hat)  # (n_dmps, 2, n_dims)
         for i, d in enumerate(members):
             grid = d.t_
             resp = PeriodicResponse(
@@ -157,8 +153,8 @@ def prefetch_responses(dmps: list[RhythmicDMP], *, steady: bool) -> None:
                 e_hat=e_hat[i],
                 e_terms=int(terms[i]),
             )
-            if not steady:
-                resp.__dict__["_start_state"] = np.stack([e0[i], v0[i]])
+            if start is not None:
+                resp.__dict__["_start_state"] = start[i]
             if len(d._cache) > 8:
                 d._cache.clear()
             d._cache[(grid.tobytes(), steady, 0.0)] = resp

@@ -35,6 +35,7 @@ __all__ = [
     "GridResponse",
     "PeriodicResponse",
     "assemble",
+    "cycle_state_at_zero",
     "demo_derivatives",
     "faded_periodic_response",
     "foh_step",
@@ -50,6 +51,7 @@ __all__ = [
     "simulate",
     "superposition_rows",
     "terms_needed",
+    "terms_needed_each",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -534,11 +536,26 @@ def terms_needed(coef: NDArray[np.complex128]) -> int:
     ----------
     coef : ndarray of complex, shape (n_harmonics, n_cols)
     """
-    mag = np.abs(coef).max(axis=1)
-    # rising[i] = sum of the magnitudes of the last i + 1 harmonics (non-decreasing): the terms
-    # from harmonic k on are within the tolerance for every k >= len - (their count)
-    rising = np.cumsum(mag[::-1])
-    return len(mag) - int(np.searchsorted(rising, SERIES_TOL * rising[-1], side="right"))
+    return int(terms_needed_each(coef[None])[0])
+
+
+def terms_needed_each(coef: NDArray[np.complex128]) -> NDArray[np.intp]:
+    """:func:`terms_needed` of many series at once, coef (n_series, n_harmonics, n_cols)."""
+    mag = np.abs(coef).max(axis=2)
+    # rising[:, i] = sum of the magnitudes of the last i + 1 harmonics (non-decreasing): the
+    # terms from harmonic k on are within the tolerance for every k >= len - (their count)
+    rising = np.cumsum(mag[:, ::-1], axis=1)
+    within = rising <= SERIES_TOL * rising[:, -1:]
+    out: NDArray[np.intp] = mag.shape[1] - within.sum(axis=1)
+    return out
+
+
+def cycle_state_at_zero(e_hat: NDArray[np.complex128]) -> FloatArray:
+    """A limit cycle's ``(e, v)`` at phase 0 from the coefficients of ``e`` (..., n_harmonics,
+    n_cols): every ``exp(i k 0)`` is 1, so the real parts' sums; shape (..., 2, n_cols)."""
+    k = np.arange(e_hat.shape[-2])
+    out: FloatArray = np.stack([e_hat.real.sum(axis=-2), -np.matmul(k, e_hat.imag)], axis=-2)
+    return out
 
 
 def harmonics(s: FloatArray, n_harmonics: int) -> NDArray[np.complex128]:
@@ -665,9 +682,8 @@ class PeriodicResponse:
 
     def state_at(self, phase: float) -> FloatArray:
         """The limit cycle's ``(e, v)`` at one phase, shape (2, n_cols), from every term."""
-        if phase == 0.0:  # every exp(i k phase) is 1: the real parts' sums
-            k = np.arange(len(self.series))
-            return np.stack([self._e_hat.real.sum(axis=0), -(k @ self._e_hat.imag)])
+        if phase == 0.0:
+            return cycle_state_at_zero(self._e_hat)
         rot = np.exp(1j * np.arange(len(self.series)) * phase)
         return np.stack([(rot @ self._e_hat).real, (rot @ self._v_hat).real])
 

@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 from dmpbank.dmp import DiscreteDMP, RhythmicDMP, RhythmicQuaternionDMP
 from dmpbank.dmp._quaternion import LimitCycles
 from dmpbank.dmp._system import _superpose, fold_transform, superposition_rows
-from dmpbank.evaluation_grid import TOLERANCE_M, WORKSPACE_MAX, WORKSPACE_MIN
+from dmpbank.evaluation_grid import TOLERANCE_M, WORKSPACE_MAX, WORKSPACE_MIN, inside_box
 from dmpbank.rotations import qmul, quat_to_rpy
 
 if TYPE_CHECKING:
@@ -85,13 +85,6 @@ def max_gain(base: FloatArray, delta: FloatArray, axis: tuple[int, ...]) -> Floa
     return out
 
 
-def _inside_clean(lo: FloatArray, hi: FloatArray) -> NDArray[np.bool_]:
-    """Extremes (..., 3) inside the box with half the tolerance (where :func:`max_gain` gives
-    1 for every axis: the plan is used unchanged)."""
-    ok = (lo >= WORKSPACE_MIN - TOLERANCE_M / 2) & (hi <= WORKSPACE_MAX + TOLERANCE_M / 2)
-    return np.asarray(ok.all(axis=-1), dtype=bool)
-
-
 def _record_plans(
     planner: Planner,
     idx: _CloudIndex,
@@ -120,7 +113,8 @@ def _record_plans(
     plan = _superpose(rows, coef)  # (m, n, 3), a view of a time-major array
     gain = np.ones((len(coef), 3))
     need = np.zeros(len(coef))
-    bad = np.flatnonzero(~_inside_clean(plan.min(axis=1), plan.max(axis=1)))
+    # inside with half the tolerance: where max_gain gives 1 for every axis (unchanged)
+    bad = np.flatnonzero(~inside_box(plan.min(axis=1), plan.max(axis=1), TOLERANCE_M / 2))
     if bad.size:
         spring = _superpose(rows[:, :2], coef[bad, :2])
         forced = _superpose(rows[:, 2:], coef[bad, 2:])
