@@ -552,9 +552,13 @@ def _rolled(
     return (pdmp.rollout(pdmp.t_, anchors, starts, amplitude=amplitude, onset_s=onset_s),)
 
 
+@lru_cache(maxsize=64)
 def _rz(angle: float) -> FloatArray:
+    """Rotation about the vertical, (3, 3), read-only (asked for per fit: a few headings)."""
     c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    out = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    out.flags.writeable = False
+    return out
 
 
 def _qz(angle: float) -> FloatArray:
